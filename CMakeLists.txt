@@ -1,0 +1,80 @@
+cmake_minimum_required(VERSION 3.20)
+project(vibrodem VERSION 0.1.0 LANGUAGES CXX)
+
+option(VIBRODEM_NATIVE "Compile for the build machine's instruction set (-march=native)" ON)
+option(VIBRODEM_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(VIBRODEM_BUILD_BENCH "Build the Google Benchmark suite" ON)
+option(VIBRODEM_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(VIBRODEM_WERROR "Treat compiler warnings as errors" OFF)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+find_package(OpenMP REQUIRED COMPONENTS CXX)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(HDF5 REQUIRED COMPONENTS C)
+find_package(tomlplusplus REQUIRED)
+find_package(CLI11 REQUIRED)
+
+# Flags shared by every target of the project, carried by an interface target
+# rather than global CMAKE_CXX_FLAGS.
+add_library(vibrodem_flags INTERFACE)
+target_compile_features(vibrodem_flags INTERFACE cxx_std_17)
+target_compile_options(vibrodem_flags INTERFACE -Wall -Wextra -Wpedantic
+  $<$<BOOL:${VIBRODEM_WERROR}>:-Werror>
+  $<$<CONFIG:Release>:-O3>)
+if(VIBRODEM_NATIVE)
+  target_compile_options(vibrodem_flags INTERFACE -march=native)
+endif()
+if(VIBRODEM_SANITIZE)
+  target_compile_options(vibrodem_flags INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  target_link_options(vibrodem_flags INTERFACE -fsanitize=address,undefined)
+endif()
+
+file(GLOB VIBRODEM_CORE_SOURCES CONFIGURE_DEPENDS
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/io/*.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/observers/*.cpp)
+add_library(vibrodem_core ${VIBRODEM_CORE_SOURCES})
+add_library(vibrodem::core ALIAS vibrodem_core)
+target_include_directories(vibrodem_core PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:include>)
+target_include_directories(vibrodem_core SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS})
+target_link_libraries(vibrodem_core
+  PUBLIC OpenMP::OpenMP_CXX Eigen3::Eigen $<BUILD_INTERFACE:vibrodem_flags>
+  PRIVATE tomlplusplus::tomlplusplus ${HDF5_C_LIBRARIES})
+target_compile_definitions(vibrodem_core PRIVATE ${HDF5_C_DEFINITIONS}
+  VIBRODEM_VERSION="${PROJECT_VERSION}")
+
+file(GLOB VIBRODEM_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/cli/*.cpp)
+add_executable(vibrodem ${VIBRODEM_CLI_SOURCES})
+target_link_libraries(vibrodem PRIVATE vibrodem::core CLI11::CLI11 vibrodem_flags)
+target_compile_definitions(vibrodem PRIVATE VIBRODEM_VERSION="${PROJECT_VERSION}")
+
+if(VIBRODEM_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(VIBRODEM_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
+
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+install(TARGETS vibrodem_core vibrodem EXPORT vibrodemTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(TARGETS vibrodem_flags EXPORT vibrodemTargets)
+install(DIRECTORY include/vibrodem DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(EXPORT vibrodemTargets NAMESPACE vibrodem:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/vibrodem)
+configure_package_config_file(cmake/vibrodemConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/vibrodemConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/vibrodem)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/vibrodemConfigVersion.cmake
+  COMPATIBILITY SameMajorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/vibrodemConfig.cmake
+  ${CMAKE_CURRENT_BINARY_DIR}/vibrodemConfigVersion.cmake
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/vibrodem)

@@ -1,0 +1,39 @@
+// Particles: structure-of-arrays storage, one contiguous column per quantity.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+namespace vibrodem {
+
+enum ParticleFlag : std::uint8_t { kTracer = 1u << 0 };
+
+// Columns are indexed by the current storage slot; the storage is re-sorted by
+// cell from time to time, and id[] carries each disk's original index.
+struct Particles {
+  std::vector<double> x, z;        // position
+  std::vector<double> vx, vz;      // velocity
+  std::vector<double> omega;       // spin (counter-clockwise in the x-z plane)
+  std::vector<double> fx, fz;      // force
+  std::vector<double> torque;
+  std::vector<double> radius;
+  std::vector<double> inv_mass, inv_inertia;
+  std::vector<double> x0, z0;      // positions at the last neighbour-list build
+  std::vector<double> wall_xi[4];  // tangential spring against each wall (left, right, bottom, lid)
+  std::vector<std::int32_t> id;    // original index
+  std::vector<std::uint8_t> flags;
+
+  std::size_t size() const noexcept { return x.size(); }
+  void resize(std::size_t n);
+  // Add one disk at the end (setup only).
+  void push_back(double px, double pz, double pvx, double pvz, double pomega, double diameter,
+                 double mass, std::uint8_t flag);
+  // Reorder every column so that new slot k holds old slot order[k].
+  void permute(const std::vector<std::int32_t>& order, std::vector<double>& scratch_d,
+               std::vector<std::int32_t>& scratch_i, std::vector<std::uint8_t>& scratch_u8);
+  // Slot of each original id (inverse of id[]).
+  void slots_by_id(std::vector<std::int32_t>& slot) const;
+  std::size_t bytes() const noexcept;
+};
+
+}  // namespace vibrodem

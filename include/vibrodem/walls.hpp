@@ -1,0 +1,46 @@
+// Box and Drive: positions and velocities of the four walls at time t (SPEC.md "Box and drive").
+#pragma once
+
+#include <cmath>
+
+namespace vibrodem {
+
+enum Wall : int { kLeft = 0, kRight = 1, kBottom = 2, kLid = 3 };
+
+// State of the box at one instant: side walls at -width/2 and +width/2. The
+// bottom is driven; when the whole cell shakes (move_side_walls) the side walls
+// and the lid (at z_bottom + height) move with it, otherwise they stay fixed
+// and the lid sits at +height/2.
+struct BoxState {
+  double x_left, x_right, z_bottom, z_lid;
+  double vz_bottom;  // velocity of the bottom
+  double vz_sides;   // velocity of the side walls (vz_bottom or 0)
+  double vz_lid;     // velocity of the lid (vz_bottom or 0)
+};
+
+// z_b(t) = -Lz/2 + A(t) sin(omega t + phi), with A(t) = A min(1, t / T_ramp).
+struct Drive {
+  double width = 20, height = 100;
+  double amplitude = 0, omega = 1, phase = 0, ramp_time = 0;
+  bool move_side_walls = true;
+
+  BoxState at(double t) const noexcept {
+    const double s = std::sin(omega * t + phase), c = std::cos(omega * t + phase);
+    double a = amplitude, da = 0;
+    if (ramp_time > 0 && t < ramp_time) {
+      a = amplitude * (t / ramp_time);
+      da = amplitude / ramp_time;
+    }
+    BoxState b;
+    b.x_left = -0.5 * width;
+    b.x_right = 0.5 * width;
+    b.z_bottom = -0.5 * height + a * s;
+    b.vz_bottom = da * s + a * omega * c;
+    b.z_lid = move_side_walls ? b.z_bottom + height : 0.5 * height;
+    b.vz_sides = move_side_walls ? b.vz_bottom : 0.0;
+    b.vz_lid = b.vz_sides;
+    return b;
+  }
+};
+
+}  // namespace vibrodem

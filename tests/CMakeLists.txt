@@ -1,0 +1,26 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# One executable per label; each directory's *.cpp files are its tests.
+foreach(label unit physics regression stability)
+  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${label}/*.cpp)
+  if(sources)
+    add_executable(test_${label} ${sources})
+    target_link_libraries(test_${label} PRIVATE vibrodem::core vibrodem_flags GTest::gtest_main)
+    target_include_directories(test_${label} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+    target_compile_definitions(test_${label} PRIVATE
+      VIBRODEM_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data"
+      VIBRODEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+      VIBRODEM_BINARY="$<TARGET_FILE:vibrodem>")
+    add_dependencies(test_${label} vibrodem)
+    gtest_discover_tests(test_${label} PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60)
+  endif()
+endforeach()
+
+# Tests that drive the command line and read its files with Python (h5py).
+file(GLOB cli_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_*.sh)
+foreach(script ${cli_tests})
+  get_filename_component(name ${script} NAME_WE)
+  add_test(NAME cli.${name} COMMAND bash ${script} $<TARGET_FILE:vibrodem> ${PROJECT_SOURCE_DIR})
+  set_tests_properties(cli.${name} PROPERTIES LABELS "cli" TIMEOUT 600)
+endforeach()
