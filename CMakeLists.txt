@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.20)
-project(vibrodem VERSION 0.1.0 LANGUAGES CXX)
+project(vibrodem VERSION 0.1.0 LANGUAGES C CXX)
 
 option(VIBRODEM_NATIVE "Compile for the build machine's instruction set (-march=native)" ON)
 option(VIBRODEM_BUILD_TESTS "Build the GoogleTest suite" ON)
@@ -16,6 +16,7 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(HDF5 REQUIRED COMPONENTS C)
 find_package(tomlplusplus REQUIRED)
 find_package(CLI11 REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
 
 # Flags shared by every target of the project, carried by an interface target
 # rather than global CMAKE_CXX_FLAGS.
@@ -44,13 +45,13 @@ target_include_directories(vibrodem_core PUBLIC
 target_include_directories(vibrodem_core SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS})
 target_link_libraries(vibrodem_core
   PUBLIC OpenMP::OpenMP_CXX Eigen3::Eigen $<BUILD_INTERFACE:vibrodem_flags>
-  PRIVATE tomlplusplus::tomlplusplus ${HDF5_C_LIBRARIES})
+  PRIVATE tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json ${HDF5_C_LIBRARIES})
 target_compile_definitions(vibrodem_core PRIVATE ${HDF5_C_DEFINITIONS}
   VIBRODEM_VERSION="${PROJECT_VERSION}")
 
 file(GLOB VIBRODEM_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/cli/*.cpp)
 add_executable(vibrodem ${VIBRODEM_CLI_SOURCES})
-target_link_libraries(vibrodem PRIVATE vibrodem::core CLI11::CLI11 vibrodem_flags)
+target_link_libraries(vibrodem PRIVATE vibrodem::core CLI11::CLI11 nlohmann_json::nlohmann_json vibrodem_flags)
 target_compile_definitions(vibrodem PRIVATE VIBRODEM_VERSION="${PROJECT_VERSION}")
 
 if(VIBRODEM_BUILD_TESTS)

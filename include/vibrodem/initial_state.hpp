@@ -1,0 +1,32 @@
+// Initial states of SPEC.md: hexagonal crystals A and B, a settled random pour, an explicit list.
+#pragma once
+
+#include <vector>
+
+#include "vibrodem/scene.hpp"
+
+namespace vibrodem {
+
+// Disks of the scene's initial state, in id order, tracers flagged.
+// Random pours are settled under gravity here (threads used for that run).
+std::vector<DiskSpec> make_initial_disks(const Scene& scene, int threads = 1);
+
+// Crystal orientation A: close-packed rows horizontal, rows of floor(Lx/d) touching
+// disks alternating with offset rows of floor(Lx/d - 1/2), resting on the bottom.
+std::vector<DiskSpec> crystal_a(const Scene& scene);
+// Crystal orientation B: close-packed columns vertical, sqrt(3)/2 d apart; the gap
+// left over at the side walls (Lx - d - (n_cols - 1) sqrt(3)/2 d) is split equally.
+std::vector<DiskSpec> crystal_b(const Scene& scene);
+// Random sequential placement without overlap in a pour region of the box's width
+// (taller than the box when needed); not yet settled.
+std::vector<DiskSpec> random_pour(const Scene& scene, double& pour_height);
+// Lets disks fall in a static box until max |v| < scene.particles.settle_speed.
+std::vector<DiskSpec> settle(const Scene& scene, std::vector<DiskSpec> disks, double pour_height,
+                             int threads);
+
+// Flags as tracers the disks of one horizontal line at mid-bed: with count < 0 the
+// disks crossed by the line (for a crystal, the row nearest mid-height), otherwise
+// the count disks nearest to it.
+void mark_tracers(std::vector<DiskSpec>& disks, int count);
+
+}  // namespace vibrodem

@@ -1,0 +1,102 @@
+// Simulation: one shaken bed; owns the particles, lists and history, and advances them in time.
+#pragma once
+
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "vibrodem/cell_list.hpp"
+#include "vibrodem/contact_history.hpp"
+#include "vibrodem/contact_model.hpp"
+#include "vibrodem/neighbor_list.hpp"
+#include "vibrodem/particles.hpp"
+#include "vibrodem/scene.hpp"
+#include "vibrodem/snapshot.hpp"
+#include "vibrodem/walls.hpp"
+
+namespace vibrodem {
+
+// A run that went numerically wrong: the message names step, time, disk id and quantity.
+class SimulationError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// What a kernel found wrong; the lowest disk id wins so the report is thread-independent.
+struct Fault {
+  enum Kind : int { kNone = 0, kNotFinite, kEscaped, kOverlap } kind = kNone;
+  std::int32_t id = 0;
+  double value = 0.0;
+};
+
+class Simulation {
+ public:
+  // threads <= 0 chooses the thread count from the number of disks.
+  explicit Simulation(const Scene& scene, int threads = 0);
+  // Starts from explicit disks instead of the scene's initial state.
+  Simulation(const Scene& scene, const std::vector<DiskSpec>& disks, int threads);
+
+  void step();
+  void advance(std::int64_t steps);
+
+  std::int64_t step_count() const noexcept { return step_; }
+  double time() const noexcept { return time_; }
+  double dt() const noexcept { return dt_; }
+  BoxState box() const noexcept { return drive_.at(time_); }
+  const Scene& scene() const noexcept { return scene_; }
+  const Derived& derived() const noexcept { return derived_; }
+  int threads() const noexcept { return threads_; }
+  bool friction() const noexcept { return friction_; }
+
+  const Particles& particles() const noexcept { return p_; }
+  Particles& mutable_particles() noexcept { return p_; }
+  const NeighborList& neighbors() const noexcept { return list_; }
+  std::int64_t rebuilds() const noexcept { return rebuilds_; }
+  // Tangential spring of the pair of original ids (0 when not in contact).
+  double tangential_spring(std::int32_t id_a, std::int32_t id_b) const;
+  double wall_spring(std::int32_t id, Wall wall) const;
+  std::size_t contact_count() const;
+
+  // Rebuild the neighbour list now (and re-sort by cell if resort is true).
+  void rebuild(bool resort);
+
+  void fill_snapshot(Snapshot& s) const;
+  Snapshot snapshot() const;
+  double kinetic_energy() const;   // translational + rotational
+  double potential_energy() const; // gravity (relative to z = 0) + normal and tangential springs
+  std::size_t bytes() const noexcept;
+
+ private:
+  void init(const std::vector<DiskSpec>& disks);
+  template <bool kFriction>
+  void compute_forces(bool commit);
+  void forces();
+  void raise(const Fault& f, const char* where) const;
+
+  Scene scene_;
+  Derived derived_;
+  Drive drive_;
+  Particles p_;
+  CellList cells_;
+  NeighborList list_;
+  ContactHistory history_;
+  std::vector<double> xi_[2];  // tangential spring per pair of list_, double-buffered
+  int cur_ = 0;
+  std::vector<Fault> faults_;  // one per thread
+  std::vector<double> scratch_d_;
+  std::vector<std::int32_t> scratch_i_;
+  std::vector<std::uint8_t> scratch_u8_;
+
+  int threads_ = 1;
+  bool friction_ = true;
+  std::int64_t step_ = 0;
+  double time_ = 0.0, dt_ = 0.0;
+  double gravity_ = 1.0, skin_ = 0.2;
+  std::int64_t rebuilds_ = 0;
+  LinearSpringDashpot pair_model_{}, wall_model_{};
+  double max_overlap_ = 0.1;
+  int rebuilds_since_resort_ = 0;
+};
+
+}  // namespace vibrodem

@@ -1,0 +1,101 @@
+// vibrodem command line: run a scene, print its derived quantities.
+#include <omp.h>
+
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <iostream>
+#include <nlohmann/json.hpp>
+
+#include "vibrodem/run.hpp"
+#include "vibrodem/scene.hpp"
+#include "vibrodem/simulation.hpp"
+
+namespace {
+
+int cmd_info(const vibrodem::Scene& scene) {
+  const vibrodem::Derived d = vibrodem::derive(scene);
+  nlohmann::ordered_json j;
+  j["scene"] = scene.source;
+  j["particles"] = scene.particles.count;
+  j["t_c"] = d.t_c;
+  j["t_c_wall"] = d.t_c_wall;
+  j["dt"] = d.dt;
+  j["dt_limit"] = d.dt_limit;
+  j["e_n"] = d.e_n;
+  j["e_n_wall"] = d.e_n_wall;
+  j["m_eff"] = d.m_eff;
+  j["period"] = d.period;
+  j["steps_per_period"] = d.steps_per_period;
+  j["total_steps"] = d.total_steps;
+  j["duration"] = d.duration;
+  j["amplitude"] = d.amplitude;
+  j["Gamma"] = d.gamma;
+  j["K_m"] = d.k_m;
+  j["N_l"] = d.n_layers;
+  j["particle_mass"] = d.particle_mass;
+  std::cout << j.dump(2) << "\n";
+  return 0;
+}
+
+int cmd_run(const vibrodem::Scene& scene, const vibrodem::RunOptions& options) {
+  const vibrodem::RunResult r = vibrodem::run_scene(scene, options);
+  if (!options.quiet) {
+    std::fprintf(stderr, "vibrodem: %zu disks, %lld steps (t = %.4g), %d thread%s, %.3g s, %.1f ns per particle-step\n",
+                 r.particles, static_cast<long long>(r.steps), r.simulated_time, r.threads,
+                 r.threads == 1 ? "" : "s", r.wall_seconds,
+                 r.particle_steps_per_second > 0 ? 1e9 / r.particle_steps_per_second : 0.0);
+    if (!r.output.empty())
+      std::fprintf(stderr, "vibrodem: %lld frames written to %s\n", static_cast<long long>(r.frames),
+                   r.output.c_str());
+    if (!options.summary.empty())
+      std::fprintf(stderr, "vibrodem: summary written to %s\n", options.summary.c_str());
+  }
+  if (!r.error.empty()) {
+    std::fprintf(stderr, "vibrodem: error: the run went numerically wrong and was stopped: %s\n",
+                 r.error.c_str());
+    return 3;
+  }
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"vibrodem: 2D soft-disk DEM of vertically vibrated granular beds"};
+  app.set_version_flag("--version", std::string(VIBRODEM_VERSION));
+  app.require_subcommand(1);
+
+  std::string scene_path;
+  std::vector<std::string> sets;
+  vibrodem::RunOptions options;
+
+  CLI::App* run = app.add_subcommand("run", "Run a scene");
+  run->add_option("scene", scene_path, "Scene file (TOML)")->required()->check(CLI::ExistingFile);
+  run->add_option("--set", sets, "Override a scene key: KEY=VALUE (dotted TOML key)")->expected(1)->allow_extra_args(false);
+  run->add_option("--threads", options.threads, "OpenMP threads (default: chosen from the number of disks)")
+      ->check(CLI::Range(1, 256));
+  run->add_option("--output", options.output, "H5MD trajectory file (default: the scene's output.file)");
+  run->add_option("--summary", options.summary, "Write a JSON summary of the run here");
+  run->add_flag("--quiet", options.quiet, "No progress on stderr");
+
+  CLI::App* info = app.add_subcommand("info", "Print a scene's derived quantities as JSON");
+  info->add_option("scene", scene_path, "Scene file (TOML)")->required()->check(CLI::ExistingFile);
+  info->add_option("--set", sets, "Override a scene key: KEY=VALUE")->expected(1)->allow_extra_args(false);
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+  try {
+    const vibrodem::Scene scene = vibrodem::load_scene(scene_path, sets);
+    if (*info) return cmd_info(scene);
+    return cmd_run(scene, options);
+  } catch (const vibrodem::SceneError& e) {
+    std::fprintf(stderr, "vibrodem: error: %s\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "vibrodem: error: %s\n", e.what());
+    return 1;
+  }
+}

@@ -1,0 +1,265 @@
+// Initial states: hexagonal crystals A and B, a random pour settled under gravity, explicit lists.
+#include "vibrodem/initial_state.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+#include <sstream>
+
+#include "vibrodem/simulation.hpp"
+
+namespace vibrodem {
+
+namespace {
+
+// Bottom of the box at t = 0 (the drive's start phase may lift it).
+double bottom_at_start(const Scene& s) {
+  const Derived d = derive(s);
+  const double a = s.drive.ramp_periods > 0 ? 0.0 : d.amplitude;
+  return -0.5 * s.box.height + a * std::sin(s.drive.phase);
+}
+
+// Uniform in [0, 1) from the top 53 bits: the same numbers on every platform.
+double uniform01(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11) * 0x1.0p-53; }
+
+// Keeps the first n disks in row-major order (lowest rows first, then by x), with a
+// partial last row centred horizontally.
+std::vector<DiskSpec> fill_rows(std::vector<std::vector<DiskSpec>> rows, std::size_t n) {
+  std::vector<DiskSpec> out;
+  for (auto& row : rows) {
+    if (out.size() >= n) break;
+    const std::size_t take = std::min(n - out.size(), row.size());
+    const std::size_t skip = (row.size() - take) / 2;
+    out.insert(out.end(), row.begin() + static_cast<std::ptrdiff_t>(skip),
+               row.begin() + static_cast<std::ptrdiff_t>(skip + take));
+  }
+  return out;
+}
+
+}  // namespace
+
+std::vector<DiskSpec> crystal_a(const Scene& s) {
+  const double d = s.particles.diameter, r = 0.5 * d, w = s.box.width;
+  const double z0 = bottom_at_start(s) + r, row_gap = d * std::sqrt(3.0) / 2.0;
+  const auto full = static_cast<int>(std::floor(w / d + 1e-9));
+  const auto offset = static_cast<int>(std::floor(w / d - 0.5 + 1e-9));
+  const auto count = static_cast<std::size_t>(s.particles.count);
+  std::vector<std::vector<DiskSpec>> rows;
+  std::size_t placed = 0;
+  for (int k = 0; placed < count; ++k) {
+    const bool odd = k % 2 == 1;
+    const int m = odd ? offset : full;
+    if (m <= 0) break;
+    std::vector<DiskSpec> row;
+    // Even rows are centred (touching both walls when Lx/d is whole); odd rows are
+    // shifted by a radius.
+    const double x0 = -0.5 * w + r + 0.5 * (w - d * full) + (odd ? r : 0.0);
+    for (int c = 0; c < m; ++c) {
+      DiskSpec disk;
+      disk.x = x0 + c * d;
+      disk.z = z0 + k * row_gap;
+      disk.diameter = d;
+      row.push_back(disk);
+    }
+    placed += row.size();
+    rows.push_back(std::move(row));
+  }
+  return fill_rows(std::move(rows), count);
+}
+
+std::vector<DiskSpec> crystal_b(const Scene& s) {
+  const double d = s.particles.diameter, r = 0.5 * d, w = s.box.width;
+  const double col_gap = d * std::sqrt(3.0) / 2.0;
+  const int cols = 1 + static_cast<int>(std::floor((w - d) / col_gap + 1e-9));
+  const double gap = w - d - (cols - 1) * col_gap;  // split equally between the two walls
+  const double z0 = bottom_at_start(s) + r;
+  const auto count = static_cast<std::size_t>(s.particles.count);
+  // Level k holds one disk per column: even columns at z0 + k d, odd ones half a diameter up.
+  std::vector<std::vector<DiskSpec>> rows;
+  std::size_t placed = 0;
+  for (int k = 0; placed < count; ++k) {
+    for (int parity = 0; parity < 2 && placed < count; ++parity) {
+      std::vector<DiskSpec> row;
+      for (int c = parity; c < cols; c += 2) {
+        DiskSpec disk;
+        disk.x = -0.5 * w + r + 0.5 * gap + c * col_gap;
+        disk.z = z0 + k * d + parity * r;
+        disk.diameter = d;
+        row.push_back(disk);
+      }
+      placed += row.size();
+      rows.push_back(std::move(row));
+    }
+  }
+  return fill_rows(std::move(rows), count);
+}
+
+std::vector<DiskSpec> random_pour(const Scene& s, double& pour_height) {
+  const double d = s.particles.diameter, r = 0.5 * d, w = s.box.width;
+  const auto n = static_cast<std::size_t>(s.particles.count);
+  // Random sequential placement jams near 55% in 2D: pour at 35% into a region as
+  // tall as that needs, which may be taller than the box (settling takes it down).
+  pour_height = s.particles.pour_height > 0
+                    ? s.particles.pour_height
+                    : std::max(2.0 * d, n * M_PI * d * d / 4.0 / (0.35 * w) + d);
+  std::mt19937_64 rng(s.particles.seed);
+  const double cell = d;
+  const int nx = std::max(1, static_cast<int>(w / cell));
+  const int nz = std::max(1, static_cast<int>(pour_height / cell) + 1);
+  std::vector<std::vector<std::int32_t>> grid(static_cast<std::size_t>(nx) * nz);
+  std::vector<DiskSpec> disks;
+  disks.reserve(n);
+  const double z_base = bottom_at_start(s);
+  const std::size_t max_attempts = 2000 * n + 100000;
+  std::size_t attempts = 0;
+  while (disks.size() < n) {
+    if (++attempts > max_attempts) {
+      std::ostringstream msg;
+      msg << s.source << ": particles.init = \"random\": could place only " << disks.size()
+          << " of " << n << " disks without overlap in a pour region " << w << " x "
+          << pour_height << "; raise particles.pour_height";
+      throw SceneError(msg.str());
+    }
+    const double px = -0.5 * w + r + uniform01(rng) * (w - d);
+    const double pz = r + uniform01(rng) * (pour_height - d);
+    const int cx = std::min(nx - 1, static_cast<int>((px + 0.5 * w) / w * nx));
+    const int cz = std::min(nz - 1, static_cast<int>(pz / pour_height * nz));
+    bool free = true;
+    for (int gz = std::max(0, cz - 1); gz <= std::min(nz - 1, cz + 1) && free; ++gz)
+      for (int gx = std::max(0, cx - 1); gx <= std::min(nx - 1, cx + 1) && free; ++gx)
+        for (std::int32_t k : grid[static_cast<std::size_t>(gz) * nx + gx]) {
+          const double dx = disks[k].x - px, dz = disks[k].z - (z_base + pz);
+          if (dx * dx + dz * dz < d * d) {
+            free = false;
+            break;
+          }
+        }
+    if (!free) continue;
+    grid[static_cast<std::size_t>(cz) * nx + cx].push_back(static_cast<std::int32_t>(disks.size()));
+    DiskSpec disk;
+    disk.x = px;
+    disk.z = z_base + pz;
+    disk.diameter = d;
+    disks.push_back(disk);
+  }
+  return disks;
+}
+
+std::vector<DiskSpec> settle(const Scene& s, std::vector<DiskSpec> disks, double pour_height,
+                             int threads) {
+  // Settle in a static box tall enough for the pour, with its bottom where the real
+  // bottom is at t = 0: first with springs 100x softer (10x larger steps, the same
+  // restitution), then with the real ones, each until max |v| < settle_speed.
+  const double z_bottom = bottom_at_start(s);
+  Scene box = s;
+  box.drive.amplitude = 0.0;
+  box.drive.gamma = 0.0;
+  box.drive.ramp_periods = 0.0;
+  box.box.height = std::max(s.box.height, pour_height + 2.0 * s.particles.diameter);
+  box.time.dt = 0.0;
+  box.time.integrator = IntegratorKind::kVelocityVerlet;
+  box.output.file.clear();
+  const double shift = z_bottom - (-0.5 * box.box.height);
+  for (auto& d : disks) d.z -= shift;
+  for (int stage = 0; stage < 2; ++stage) {
+    Scene sc = box;
+    if (stage == 0) {
+      for (ContactParams* c : {&sc.contact, &sc.wall}) {
+        c->k_n *= 0.01;
+        c->k_t *= 0.01;
+        c->gamma_n *= 0.1;
+        c->gamma_t *= 0.1;
+      }
+    }
+    Simulation sim(sc, disks, threads);
+    const double t_max = 50.0 + 5.0 * std::sqrt(2.0 * pour_height / std::max(s.gravity, 1e-12));
+    const std::int64_t check = 200;
+    double v_max = 0.0;
+    while (true) {
+      sim.advance(check);
+      const auto& p = sim.particles();
+      v_max = 0.0;
+      for (std::size_t k = 0; k < p.size(); ++k)
+        v_max = std::max(v_max, std::hypot(p.vx[k], p.vz[k]));
+      if (sim.time() > 1.0 && v_max < s.particles.settle_speed) break;
+      if (sim.time() > t_max) {
+        std::ostringstream msg;
+        msg << s.source << ": particles.init = \"random\": the pour did not settle within t = "
+            << t_max << " (max |v| = " << v_max << ", settle_speed = " << s.particles.settle_speed
+            << ")";
+        throw SceneError(msg.str());
+      }
+    }
+    const Snapshot snap = sim.snapshot();
+    for (std::size_t k = 0; k < disks.size(); ++k) {
+      disks[k].x = snap.x[k];
+      disks[k].z = snap.z[k];
+      disks[k].vx = disks[k].vz = disks[k].omega = 0.0;
+    }
+  }
+  for (auto& d : disks) d.z += shift;
+  // The bed must fit under the real lid.
+  double top = -1e300;
+  for (const auto& d : disks) top = std::max(top, d.z + 0.5 * d.diameter);
+  const double lid = z_bottom + s.box.height;
+  if (top > lid) {
+    std::ostringstream msg;
+    msg << s.source << ": particles.count = " << s.particles.count
+        << ": the settled random bed reaches z = " << top << ", above the lid at " << lid;
+    throw SceneError(msg.str());
+  }
+  return disks;
+}
+
+void mark_tracers(std::vector<DiskSpec>& disks, int count) {
+  if (disks.empty() || count == 0) return;
+  double lo = 1e300, hi = -1e300;
+  for (const auto& d : disks) {
+    lo = std::min(lo, d.z - 0.5 * d.diameter);
+    hi = std::max(hi, d.z + 0.5 * d.diameter);
+  }
+  double line = 0.5 * (lo + hi);
+  if (count < 0) {
+    // Snap the line to the centre of the disk nearest to it, so that in a crystal
+    // the line runs through one row.
+    const auto nearest = std::min_element(disks.begin(), disks.end(), [&](const auto& a, const auto& b) {
+      return std::fabs(a.z - line) < std::fabs(b.z - line);
+    });
+    line = nearest->z;
+    for (auto& d : disks) d.tracer = std::fabs(d.z - line) < 0.5 * d.diameter;
+    return;
+  }
+  std::vector<std::size_t> idx(disks.size());
+  for (std::size_t k = 0; k < idx.size(); ++k) idx[k] = k;
+  std::stable_sort(idx.begin(), idx.end(), [&](std::size_t a, std::size_t b) {
+    return std::fabs(disks[a].z - line) < std::fabs(disks[b].z - line);
+  });
+  for (std::size_t k = 0; k < idx.size(); ++k) disks[idx[k]].tracer = k < static_cast<std::size_t>(count);
+}
+
+std::vector<DiskSpec> make_initial_disks(const Scene& s, int threads) {
+  std::vector<DiskSpec> disks;
+  bool explicit_tracers = false;
+  switch (s.particles.init) {
+    case InitKind::kCrystalA:
+      disks = crystal_a(s);
+      break;
+    case InitKind::kCrystalB:
+      disks = crystal_b(s);
+      break;
+    case InitKind::kRandom: {
+      double pour_height = 0.0;
+      disks = random_pour(s, pour_height);
+      disks = settle(s, std::move(disks), pour_height, threads);
+      break;
+    }
+    case InitKind::kList:
+      disks = s.particles.disks;
+      for (const auto& d : disks) explicit_tracers = explicit_tracers || d.tracer;
+      break;
+  }
+  if (!explicit_tracers) mark_tracers(disks, s.particles.tracers);
+  return disks;
+}
+
+}  // namespace vibrodem
