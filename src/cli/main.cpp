@@ -6,6 +6,7 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 
+#include "sweep_commands.hpp"
 #include "vibrodem/run.hpp"
 #include "vibrodem/scene.hpp"
 #include "vibrodem/simulation.hpp"
@@ -71,7 +72,7 @@ int main(int argc, char** argv) {
 
   CLI::App* run = app.add_subcommand("run", "Run a scene");
   run->add_option("scene", scene_path, "Scene file (TOML)")->required()->check(CLI::ExistingFile);
-  run->add_option("--set", sets, "Override a scene key: KEY=VALUE (dotted TOML key)")->expected(1)->allow_extra_args(false);
+  run->add_option("--set", sets, "Override a scene key: KEY=VALUE (dotted TOML key)")->allow_extra_args(false);
   run->add_option("--threads", options.threads, "OpenMP threads (default: chosen from the number of disks)")
       ->check(CLI::Range(1, 256));
   run->add_option("--output", options.output, "H5MD trajectory file (default: the scene's output.file)");
@@ -80,13 +81,16 @@ int main(int argc, char** argv) {
 
   CLI::App* info = app.add_subcommand("info", "Print a scene's derived quantities as JSON");
   info->add_option("scene", scene_path, "Scene file (TOML)")->required()->check(CLI::ExistingFile);
-  info->add_option("--set", sets, "Override a scene key: KEY=VALUE")->expected(1)->allow_extra_args(false);
+  info->add_option("--set", sets, "Override a scene key: KEY=VALUE")->allow_extra_args(false);
+
+  const vibrodem::cli::SweepCommands sweep_commands(app);
 
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e);
   }
+  if (sweep_commands.selected()) return sweep_commands.run();
   try {
     const vibrodem::Scene scene = vibrodem::load_scene(scene_path, sets);
     if (*info) return cmd_info(scene);
