@@ -13,7 +13,7 @@ void apply(std::vector<T>& col, const std::vector<std::int32_t>& order, std::vec
 }  // namespace
 
 void Particles::resize(std::size_t n) {
-  for (auto* c : {&x, &z, &vx, &vz, &omega, &fx, &fz, &torque, &radius, &inv_mass, &inv_inertia,
+  for (auto* c : {&x, &z, &vx, &vz, &omega, &fx, &fz, &torque, &radius, &mass, &inv_mass, &inv_inertia,
                   &x0, &z0, &wall_xi[0], &wall_xi[1], &wall_xi[2], &wall_xi[3]})
     c->resize(n, 0.0);
   id.resize(n, 0);
@@ -30,6 +30,7 @@ void Particles::push_back(double px, double pz, double pvx, double pvz, double p
   vz[n] = pvz;
   omega[n] = pomega;
   radius[n] = 0.5 * diameter;
+  this->mass[n] = mass;
   inv_mass[n] = 1.0 / mass;
   inv_inertia[n] = 8.0 / (mass * diameter * diameter);  // I = m sigma^2 / 8
   id[n] = static_cast<std::int32_t>(n);
@@ -39,7 +40,7 @@ void Particles::push_back(double px, double pz, double pvx, double pvz, double p
 void Particles::permute(const std::vector<std::int32_t>& order, std::vector<double>& scratch_d,
                         std::vector<std::int32_t>& scratch_i,
                         std::vector<std::uint8_t>& scratch_u8) {
-  for (auto* c : {&x, &z, &vx, &vz, &omega, &fx, &fz, &torque, &radius, &inv_mass, &inv_inertia,
+  for (auto* c : {&x, &z, &vx, &vz, &omega, &fx, &fz, &torque, &radius, &mass, &inv_mass, &inv_inertia,
                   &x0, &z0, &wall_xi[0], &wall_xi[1], &wall_xi[2], &wall_xi[3]})
     apply(*c, order, scratch_d);
   apply(id, order, scratch_i);
@@ -52,7 +53,7 @@ void Particles::slots_by_id(std::vector<std::int32_t>& slot) const {
 }
 
 std::size_t Particles::bytes() const noexcept {
-  return size() * (17 * sizeof(double) + sizeof(std::int32_t) + sizeof(std::uint8_t));
+  return size() * (18 * sizeof(double) + sizeof(std::int32_t) + sizeof(std::uint8_t));
 }
 
 }  // namespace vibrodem

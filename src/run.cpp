@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "vibrodem/io/h5md_writer.hpp"
+#include "vibrodem/observers/observer_set.hpp"
 #include "vibrodem/simulation.hpp"
 
 namespace vibrodem {
@@ -86,28 +87,46 @@ RunResult run_scene(const Scene& scene, const RunOptions& options) {
     sim.fill_snapshot(snap);
     writer->write_frame(snap);
   }
+  // Measurements at fixed drive phases; with all of them off the loop never stops for them.
+  ObserverSet observers(scene, d.dt, total);
+  const bool observing = observers.active();
+  // Takes every sample due at the current step (several when phases round to one step).
+  const auto observe = [&](bool snapshot_current) {
+    while (observers.next_sample_step() <= sim.step_count()) {
+      if (!snapshot_current) sim.fill_snapshot(snap);
+      snapshot_current = true;
+      observers.sample(snap, observers.next_phase(), observers.next_cycle());
+      observers.write_series(writer.get());
+    }
+  };
   Progress progress(total, options.quiet);
   const double setup_seconds = wall_clock() - t_setup;
   const double t0 = wall_clock();
   try {
+    if (observing) observe(false);
     while (sim.step_count() < total) {
       const std::int64_t next_frame = (sim.step_count() / every + 1) * every;
-      const std::int64_t target = std::min(total, next_frame);
+      std::int64_t target = std::min(total, next_frame);
+      if (observing) target = std::min(target, observers.next_sample_step());
       while (sim.step_count() < target) {
         const std::int64_t chunk = std::min<std::int64_t>(target - sim.step_count(), 4096);
         sim.advance(chunk);
         progress.update(sim.step_count());
       }
+      bool snapshot_current = false;
       if (writer && (sim.step_count() % every == 0 || sim.step_count() == total)) {
         sim.fill_snapshot(snap);
         writer->write_frame(snap);
+        snapshot_current = true;
       }
+      if (observing) observe(snapshot_current);
     }
   } catch (const SimulationError& e) {
     result.error = e.what();
   }
   result.wall_seconds = wall_clock() - t0;
   progress.finish(sim.step_count());
+  if (writer) observers.finish(writer.get());  // profile and summary scalars into the file
 
   result.steps = sim.step_count();
   result.simulated_time = sim.time();
@@ -144,6 +163,7 @@ RunResult run_scene(const Scene& scene, const RunOptions& options) {
   j["k_m"] = d.k_m;
   j["completed"] = result.error.empty();
   if (!result.error.empty()) j["error"] = result.error;
+  observers.summary(j);
   result.summary_json = j.dump(2);
   if (!options.summary.empty()) {
     std::ofstream out(options.summary);

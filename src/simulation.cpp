@@ -45,6 +45,7 @@ void Simulation::init(const std::vector<DiskSpec>& disks) {
   gravity_ = scene_.gravity;
   skin_ = scene_.neighbor.skin;
   max_overlap_ = scene_.safety.max_overlap;
+  verlet_ = scene_.time.integrator != IntegratorKind::kSemiImplicitEuler;
   pair_model_ = LinearSpringDashpot::from(scene_.contact);
   wall_model_ = LinearSpringDashpot::from(scene_.wall);
   const auto has_friction = [](const ContactParams& c) {
@@ -74,33 +75,33 @@ void Simulation::init(const std::vector<DiskSpec>& disks) {
                    0.5 * drive_.height + a + 1.0, 2.0 * r_max + skin_);
   history_.set_threads(threads_);
   for (int t = 0; t < history_.shards(); ++t) history_.shard(t).reserve(4 * n / threads_ + 16);
-  faults_.assign(static_cast<std::size_t>(threads_), Fault{});
+  slots_.assign(static_cast<std::size_t>(threads_), ThreadSlot{});
+  barrier_.reset(threads_);
+  for (int b = 0; b < 2; ++b) {
+    xi_[b].reserve(4 * n);
+    stamp_[b].reserve(4 * n);
+  }
   rebuild(true);
   rebuilds_ = 0;
   // Forces at t = 0 for the first half kick; the springs are not advanced by it.
-  if (friction_)
-    compute_forces<true>(false);
-  else
-    compute_forces<false>(false);
+  evaluate_all_forces(false);
 }
 
-void Simulation::rebuild(bool resort) {
+void Simulation::rebuild(bool resort) { rebuild_impl(resort, parity_, tick_); }
+
+void Simulation::rebuild_impl(bool resort, int q, std::uint32_t tick) {
   const std::size_t n = p_.size();
   if (friction_) {
-    // Harvest the live springs into the shards: thread t scans its own chunk of pairs.
-    const double* xi = xi_[cur_].data();
+    // Harvest the live springs, keyed by original ids. Shard choice does not
+    // affect lookups, so one shard serves when this runs inside the step region.
+    HistoryShard& shard = history_.shard(0);
+    for (int t = 0; t < history_.shards(); ++t) history_.shard(t).clear();
     const std::size_t pairs = list_.pair_count();
     const auto& first = list_.first();
     const auto& second = list_.second();
-    const auto* id = p_.id.data();
-#pragma omp parallel num_threads(threads_)
-    {
-      HistoryShard& shard = history_.shard(omp_get_thread_num());
-      shard.clear();
-#pragma omp for schedule(static)
-      for (std::size_t k = 0; k < pairs; ++k)
-        if (xi[k] != 0.0) shard.insert(pair_key(id[first[k]], id[second[k]]), xi[k]);
-    }
+    for (std::size_t k = 0; k < pairs; ++k)
+      if (stamp_[q][k] == tick && xi_[q][k] != 0.0)
+        shard.insert(pair_key(p_.id[first[k]], p_.id[second[k]]), xi_[q][k]);
   }
   if (resort) {
     cells_.build(p_.x.data(), p_.z.data(), n);
@@ -109,107 +110,133 @@ void Simulation::rebuild(bool resort) {
   }
   list_.build(p_.x.data(), p_.z.data(), p_.radius.data(), n, skin_, cells_);
   const std::size_t pairs = list_.pair_count();
-  for (auto& buf : xi_) buf.resize(pairs);
-  double* xi = xi_[cur_].data();
-  if (friction_) {
+  for (int b = 0; b < 2; ++b) {
+    xi_[b].resize(pairs);
+    stamp_[b].assign(pairs, tick - 1);
+  }
+  if (friction_ && history_.size() > 0) {
     const auto& first = list_.first();
     const auto& second = list_.second();
-    const auto* id = p_.id.data();
-#pragma omp parallel for num_threads(threads_) schedule(static)
     for (std::size_t k = 0; k < pairs; ++k) {
       double s = 0.0;
-      history_.find(pair_key(id[first[k]], id[second[k]]), s);
-      xi[k] = s;
+      if (history_.find(pair_key(p_.id[first[k]], p_.id[second[k]]), s)) {
+        xi_[q][k] = s;
+        stamp_[q][k] = tick;
+      }
     }
   }
   std::copy(p_.x.begin(), p_.x.end(), p_.x0.begin());
   std::copy(p_.z.begin(), p_.z.end(), p_.z0.begin());
+  split_work();
   ++rebuilds_;
   ++rebuilds_since_resort_;
 }
 
-// Forces and torques on every disk: gravity, the four walls, then the disk's
-// partners in row order. Each pair is evaluated from its lower slot a (so both
-// rows compute the same bits) and only the row of a stores the new spring.
-template <bool kFriction>
-void Simulation::compute_forces(bool commit) {
+// Threads get contiguous slot ranges (slots are sorted by cell, so these are
+// height slabs) of about equal work: a disk costs its list entries plus a few.
+void Simulation::split_work() {
   const std::size_t n = p_.size();
-  const BoxState b = drive_.at(time_);
+  chunk_.assign(static_cast<std::size_t>(threads_) + 1, n);
+  chunk_[0] = 0;
+  const auto& row = list_.row_start();
+  const double total = static_cast<double>(row[n]) + 4.0 * static_cast<double>(n);
+  std::size_t i = 0;
+  for (int t = 1; t < threads_; ++t) {
+    const double target = total * t / threads_;
+    while (i < n && static_cast<double>(row[i]) + 4.0 * static_cast<double>(i) < target) ++i;
+    chunk_[static_cast<std::size_t>(t)] = i;
+  }
+}
+
+// Forces and torques on disks lo..hi: gravity, the walls, then the disk's
+// partners in row order, so each disk's sum has a fixed order whatever the
+// thread split. A pair is evaluated in the frame of the row's disk: the other
+// row sees every input negated, which IEEE arithmetic reproduces exactly, and
+// the one sum whose terms trade places (the rim speeds) is taken in slot order.
+template <bool kFriction, bool kCommit>
+void Simulation::force_range(std::size_t lo, std::size_t hi, double time, int q,
+                             std::uint32_t tick, Fault& fault) noexcept {
+  const BoxState b = drive_.at(time);
   const double dt = dt_, g = gravity_, max_overlap = max_overlap_;
   const LinearSpringDashpot pm = pair_model_, wm = wall_model_;
-  const double *x = p_.x.data(), *z = p_.z.data(), *vx = p_.vx.data(), *vz = p_.vz.data();
-  const double *om = p_.omega.data(), *rad = p_.radius.data(), *inv_m = p_.inv_mass.data();
-  const std::int32_t* id = p_.id.data();
-  double *fx = p_.fx.data(), *fz = p_.fz.data(), *tq = p_.torque.data();
+  const double* __restrict x = p_.x.data();
+  const double* __restrict z = p_.z.data();
+  const double* __restrict vx = p_.vx.data();
+  const double* __restrict vz = p_.vz.data();
+  const double* __restrict om = p_.omega.data();
+  const double* __restrict rad = p_.radius.data();
+  const double* __restrict mass = p_.mass.data();
+  const double* __restrict inv_m = p_.inv_mass.data();
+  const std::int32_t* __restrict id = p_.id.data();
+  std::uint8_t* __restrict flags = p_.flags.data();
+  double* __restrict fx = p_.fx.data();
+  double* __restrict fz = p_.fz.data();
+  double* __restrict tq = p_.torque.data();
   double* wall_xi[4] = {p_.wall_xi[0].data(), p_.wall_xi[1].data(), p_.wall_xi[2].data(),
                         p_.wall_xi[3].data()};
-  const double* xi_old = xi_[cur_].data();
-  double* xi_new = xi_[cur_ ^ 1].data();
-  const std::int32_t* row = list_.row_start().data();
-  const std::int32_t* partner = list_.partner().data();
-  const std::int32_t* pair = list_.pair_of_entry().data();
-  for (auto& f : faults_) f = Fault{};
+  const double* __restrict xi_old = xi_[q].data();
+  const std::uint32_t* __restrict stamp_old = stamp_[q].data();
+  double* __restrict xi_new = xi_[q ^ 1].data();
+  std::uint32_t* __restrict stamp_new = stamp_[q ^ 1].data();
+  const std::int32_t* __restrict row = list_.row_start().data();
+  const std::int32_t* __restrict partner = list_.partner().data();
+  const std::int32_t* __restrict pair = list_.pair_of_entry().data();
 
-#pragma omp parallel num_threads(threads_)
-  {
-    Fault& fault = faults_[static_cast<std::size_t>(omp_get_thread_num())];
-#pragma omp for schedule(static)
-    for (std::size_t i = 0; i < n; ++i) {
-      const double xi = x[i], zi = z[i], ri = rad[i];
-      if (!(xi >= b.x_left && xi <= b.x_right && zi >= b.z_bottom && zi <= b.z_lid)) {
+  for (std::size_t i = lo; i < hi; ++i) {
+    const double xi = x[i], zi = z[i], ri = rad[i], vxi = vx[i], vzi = vz[i];
+    double f_x = 0.0, f_z = -g * mass[i], torque = 0.0;
+
+    for (std::int32_t e = row[i]; e < row[i + 1]; ++e) {
+      const auto j = static_cast<std::size_t>(partner[e]);
+      const double rx = xi - x[j], rz = zi - z[j];
+      const double d = ri + rad[j];
+      const double r2 = rx * rx + rz * rz;
+      if (r2 >= d * d) continue;
+      const double r = std::sqrt(r2), inv_r = 1.0 / r;
+      ContactGeometry geo;
+      geo.nx = rx * inv_r;
+      geo.nz = rz * inv_r;
+      geo.delta = d - r;
+      if (geo.delta > max_overlap * d) record(fault, Fault::kOverlap, id[i], geo.delta / d);
+      const double dvx = vxi - vx[j], dvz = vzi - vz[j];
+      geo.v_n = dvx * geo.nx + dvz * geo.nz;
+      geo.m_eff = 1.0 / (inv_m[i] + inv_m[j]);
+      double f_n, f_t = 0.0;
+      if constexpr (kFriction) {
+        const std::size_t a = std::min(i, j), c = std::max(i, j);
+        const double rim = rad[a] * om[a] + rad[c] * om[c];
+        geo.v_t = -dvx * geo.nz + dvz * geo.nx - rim;
+        const auto p = static_cast<std::size_t>(pair[e]);
+        double spring = stamp_old[p] == tick ? xi_old[p] : 0.0;
+        const ContactForce cf = pm.evaluate(geo, spring, dt);
+        if (kCommit && i == a) {
+          xi_new[p] = spring;
+          stamp_new[p] = tick + 1;
+        }
+        f_n = cf.f_n;
+        f_t = cf.f_t;
+        torque -= ri * f_t;
+      } else {
+        f_n = pm.normal(geo);
+      }
+      f_x += f_n * geo.nx - f_t * geo.nz;
+      f_z += f_n * geo.nz + f_t * geo.nx;
+    }
+
+    // Walls: one test for the common case of a disk clear of all four.
+    const double gap = std::min(std::min(xi - b.x_left, b.x_right - xi),
+                                std::min(zi - b.z_bottom, b.z_lid - zi)) - ri;
+    if (!(gap > 0.0) || (kFriction && (flags[i] & kWallSpring))) {
+      if (!(gap >= -ri)) {  // centre outside the box, or not a number
         const bool finite = std::isfinite(xi) && std::isfinite(zi);
         record(fault, finite ? Fault::kEscaped : Fault::kNotFinite, id[i],
                std::isfinite(xi) ? zi : xi);
       }
-      const double m_i = 1.0 / inv_m[i];
-      double f_x = 0.0, f_z = -g * m_i, torque = 0.0;
-
-      for (std::int32_t e = row[i]; e < row[i + 1]; ++e) {
-        const std::size_t j = static_cast<std::size_t>(partner[e]);
-        const std::size_t a = std::min(i, j), c = std::max(i, j);
-        const std::size_t p = static_cast<std::size_t>(pair[e]);
-        const double rx = x[a] - x[c], rz = z[a] - z[c];
-        const double d = rad[a] + rad[c];
-        const double r2 = rx * rx + rz * rz;
-        if (r2 >= d * d) {
-          if (kFriction && commit && i == a) xi_new[p] = 0.0;
-          continue;
-        }
-        const double r = std::sqrt(r2);
-        ContactGeometry geo;
-        geo.nx = rx / r;
-        geo.nz = rz / r;
-        geo.delta = d - r;
-        if (geo.delta > max_overlap * d) record(fault, Fault::kOverlap, id[i], geo.delta / d);
-        const double dvx = vx[a] - vx[c], dvz = vz[a] - vz[c];
-        geo.v_n = dvx * geo.nx + dvz * geo.nz;
-        geo.m_eff = 1.0 / (inv_m[a] + inv_m[c]);
-        double f_n, f_t = 0.0;
-        if constexpr (kFriction) {
-          geo.v_t = -dvx * geo.nz + dvz * geo.nx - (rad[a] * om[a] + rad[c] * om[c]);
-          double spring = xi_old[p];
-          const ContactForce cf = pm.evaluate(geo, spring, dt);
-          if (commit && i == a) xi_new[p] = spring;
-          f_n = cf.f_n;
-          f_t = cf.f_t;
-        } else {
-          f_n = pm.normal(geo);
-        }
-        const double px = f_n * geo.nx - f_t * geo.nz, pz = f_n * geo.nz + f_t * geo.nx;
-        if (i == a) {
-          f_x += px;
-          f_z += pz;
-        } else {
-          f_x -= px;
-          f_z -= pz;
-        }
-        if constexpr (kFriction) torque -= ri * f_t;
-      }
-
+      bool live = false;
       // A wall with inward normal (nx, nz) and velocity (0, vz_wall) at overlap delta.
       const auto wall = [&](int w, double delta, double nx, double nz, double vz_wall) {
         if (delta <= 0.0) {
-          if (kFriction && commit) wall_xi[w][i] = 0.0;
+          if (kFriction && kCommit) wall_xi[w][i] = 0.0;
           return;
         }
         if (delta > max_overlap * 2.0 * ri) record(fault, Fault::kOverlap, id[i], delta / (2.0 * ri));
@@ -217,46 +244,54 @@ void Simulation::compute_forces(bool commit) {
         geo.nx = nx;
         geo.nz = nz;
         geo.delta = delta;
-        const double dvz = vz[i] - vz_wall;
-        geo.v_n = vx[i] * nx + dvz * nz;
-        geo.m_eff = m_i;
+        const double dvz = vzi - vz_wall;
+        geo.v_n = vxi * nx + dvz * nz;
+        geo.m_eff = mass[i];
         double f_n, f_t = 0.0;
         if constexpr (kFriction) {
-          geo.v_t = -vx[i] * nz + dvz * nx - ri * om[i];
+          geo.v_t = -vxi * nz + dvz * nx - ri * om[i];
           double spring = wall_xi[w][i];
           const ContactForce cf = wm.evaluate(geo, spring, dt);
-          if (commit) wall_xi[w][i] = spring;
+          if (kCommit) wall_xi[w][i] = spring;
+          live = live || spring != 0.0;
           f_n = cf.f_n;
           f_t = cf.f_t;
+          torque -= ri * f_t;
         } else {
           f_n = wm.normal(geo);
         }
         f_x += f_n * nx - f_t * nz;
         f_z += f_n * nz + f_t * nx;
-        if constexpr (kFriction) torque -= ri * f_t;
       };
       wall(kLeft, ri - (xi - b.x_left), 1.0, 0.0, b.vz_sides);
       wall(kRight, ri - (b.x_right - xi), -1.0, 0.0, b.vz_sides);
       wall(kBottom, ri - (zi - b.z_bottom), 0.0, 1.0, b.vz_bottom);
       wall(kLid, ri - (b.z_lid - zi), 0.0, -1.0, b.vz_lid);
-
-      fx[i] = f_x;
-      fz[i] = f_z;
-      if constexpr (kFriction) tq[i] = torque;
+      if (kFriction && kCommit)
+        flags[i] = live ? (flags[i] | kWallSpring) : (flags[i] & ~kWallSpring);
     }
+
+    fx[i] = f_x;
+    fz[i] = f_z;
+    if constexpr (kFriction) tq[i] = torque;
   }
-  if (kFriction && commit) cur_ ^= 1;
-  Fault worst;
-  for (const auto& f : faults_)
-    if (f.kind != Fault::kNone && (worst.kind == Fault::kNone || f.id < worst.id)) worst = f;
-  if (worst.kind != Fault::kNone) raise(worst, "force evaluation");
 }
 
-void Simulation::forces() {
-  if (friction_)
-    compute_forces<true>(true);
-  else
-    compute_forces<false>(true);
+void Simulation::evaluate_all_forces(bool commit) {
+  Fault fault;
+  const std::size_t n = p_.size();
+  if (friction_) {
+    if (commit) {
+      force_range<true, true>(0, n, time_, parity_, tick_, fault);
+      parity_ ^= 1;
+      ++tick_;
+    } else {
+      force_range<true, false>(0, n, time_, parity_, tick_, fault);
+    }
+  } else {
+    force_range<false, false>(0, n, time_, parity_, tick_, fault);
+  }
+  if (fault.kind != Fault::kNone) raise(fault);
 }
 
 // Velocity Verlet (kick-drift-kick): v += F dt/2m, x += v dt, F(x, v), v += F dt/2m.
@@ -264,39 +299,92 @@ void Simulation::forces() {
 // half-step velocity v(t + dt/2), which keeps the scheme explicit and is first order
 // in the damping term only (the contact time and restitution tests bound its effect).
 // The tangential spring advances once per step, inside the force evaluation.
-// Semi-implicit Euler: v += F(x, v) dt/m, x += v dt.
-void Simulation::step() {
-  const std::size_t n = p_.size();
-  const bool verlet = scene_.time.integrator != IntegratorKind::kSemiImplicitEuler;
-  const double kick = verlet ? 0.5 * dt_ : dt_, dt = dt_;
+// Within a batch the closing half kick of one step and the opening half kick of
+// the next run in one pass, as two separate additions: the same bits as
+// stepping one at a time. Semi-implicit Euler: v += F(x, v) dt/m, x += v dt.
+void Simulation::run_batch(int tid, std::int64_t steps, std::int64_t& done) {
+  const double dt = dt_, kick = verlet_ ? 0.5 * dt_ : dt_;
   const bool spin = friction_;
-  double *x = p_.x.data(), *z = p_.z.data(), *vx = p_.vx.data(), *vz = p_.vz.data();
-  double *om = p_.omega.data();
-  const double *fx = p_.fx.data(), *fz = p_.fz.data(), *tq = p_.torque.data();
-  const double *inv_m = p_.inv_mass.data(), *inv_i = p_.inv_inertia.data();
-  const double *x0 = p_.x0.data(), *z0 = p_.z0.data();
-  double max_d2 = 0.0;
-#pragma omp parallel for num_threads(threads_) schedule(static) reduction(max : max_d2)
-  for (std::size_t i = 0; i < n; ++i) {
-    vx[i] += fx[i] * inv_m[i] * kick;
-    vz[i] += fz[i] * inv_m[i] * kick;
-    if (spin) om[i] += tq[i] * inv_i[i] * kick;
-    x[i] += vx[i] * dt;
-    z[i] += vz[i] * dt;
-    const double dx = x[i] - x0[i], dz = z[i] - z0[i];
-    max_d2 = std::max(max_d2, dx * dx + dz * dz);
+  double* __restrict x = p_.x.data();
+  double* __restrict z = p_.z.data();
+  double* __restrict vx = p_.vx.data();
+  double* __restrict vz = p_.vz.data();
+  double* __restrict om = p_.omega.data();
+  const double* __restrict fx = p_.fx.data();
+  const double* __restrict fz = p_.fz.data();
+  const double* __restrict tq = p_.torque.data();
+  const double* __restrict inv_m = p_.inv_mass.data();
+  const double* __restrict inv_i = p_.inv_inertia.data();
+  const double limit = 0.25 * skin_ * skin_;
+  ThreadSlot& slot = slots_[static_cast<std::size_t>(tid)];
+  bool sense = false;
+  const std::int64_t step0 = step_;
+  int q = parity_;
+  std::uint32_t tick = tick_;
+
+  for (std::int64_t s = 0; s < steps; ++s) {
+    const std::size_t lo = chunk_[static_cast<std::size_t>(tid)];
+    const std::size_t hi = chunk_[static_cast<std::size_t>(tid) + 1];
+    double max_d2 = 0.0;
+    for (std::size_t i = lo; i < hi; ++i) {
+      const double ax = fx[i] * inv_m[i], az = fz[i] * inv_m[i];
+      double ux = vx[i], uz = vz[i];
+      if (verlet_ && s > 0) {  // the previous step's closing half kick
+        ux += ax * kick;
+        uz += az * kick;
+      }
+      ux += ax * kick;
+      uz += az * kick;
+      vx[i] = ux;
+      vz[i] = uz;
+      if (spin) {
+        const double alpha = tq[i] * inv_i[i];
+        double w = om[i];
+        if (verlet_ && s > 0) w += alpha * kick;
+        om[i] = w + alpha * kick;
+      }
+      x[i] += ux * dt;
+      z[i] += uz * dt;
+      const double dx = x[i] - p_.x0[i], dz = z[i] - p_.z0[i];
+      max_d2 = std::max(max_d2, dx * dx + dz * dz);
+    }
+    slot.max_d2 = max_d2;
+    barrier_.wait(sense);
+    double worst = 0.0;
+    for (const auto& other : slots_) worst = std::max(worst, other.max_d2);
+    // A NaN displacement compares false here; the force pass catches it.
+    if (worst > limit) {
+      barrier_.wait(sense);  // everyone has read the maxima before they change
+      if (tid == 0) {
+        const int every = scene_.neighbor.resort_every;
+        rebuild_impl(every > 0 && rebuilds_since_resort_ >= every, q, tick);
+      }
+      barrier_.wait(sense);
+    }
+    const double time = static_cast<double>(step0 + s + 1) * dt;
+    const std::size_t flo = chunk_[static_cast<std::size_t>(tid)];
+    const std::size_t fhi = chunk_[static_cast<std::size_t>(tid) + 1];
+    if (friction_) {
+      force_range<true, true>(flo, fhi, time, q, tick, slot.fault);
+      q ^= 1;
+      ++tick;
+    } else {
+      force_range<false, false>(flo, fhi, time, q, tick, slot.fault);
+    }
+    barrier_.wait(sense);
+    bool failed = false;
+    for (const auto& other : slots_) failed = failed || other.fault.kind != Fault::kNone;
+    if (failed || s + 1 == steps) {
+      if (tid == 0) done = s + 1;
+      if (failed) return;  // the state stays as the faulty step left it
+      break;
+    }
   }
-  ++step_;
-  time_ = static_cast<double>(step_) * dt_;
-  // A NaN displacement compares false: it is caught by the force loop's box check.
-  if (max_d2 > 0.25 * skin_ * skin_) {
-    const int every = scene_.neighbor.resort_every;
-    rebuild(every > 0 && rebuilds_since_resort_ >= every);
-  }
-  forces();
-  if (verlet) {
-#pragma omp parallel for num_threads(threads_) schedule(static)
-    for (std::size_t i = 0; i < n; ++i) {
+  // Closing half kick of the last step: the state is synchronised again.
+  if (verlet_) {
+    const std::size_t lo = chunk_[static_cast<std::size_t>(tid)];
+    const std::size_t hi = chunk_[static_cast<std::size_t>(tid) + 1];
+    for (std::size_t i = lo; i < hi; ++i) {
       vx[i] += fx[i] * inv_m[i] * kick;
       vz[i] += fz[i] * inv_m[i] * kick;
       if (spin) om[i] += tq[i] * inv_i[i] * kick;
@@ -304,11 +392,32 @@ void Simulation::step() {
   }
 }
 
+void Simulation::step() { advance(1); }
+
 void Simulation::advance(std::int64_t steps) {
-  for (std::int64_t s = 0; s < steps; ++s) step();
+  if (steps <= 0) return;
+  for (auto& slot : slots_) slot = ThreadSlot{};
+  std::int64_t done = 0;
+  if (threads_ == 1) {
+    run_batch(0, steps, done);
+  } else {
+#pragma omp parallel num_threads(threads_)
+    run_batch(omp_get_thread_num(), steps, done);
+  }
+  step_ += done;
+  time_ = static_cast<double>(step_) * dt_;
+  if (friction_) {
+    parity_ = static_cast<int>((parity_ + done) & 1);
+    tick_ += static_cast<std::uint32_t>(done);
+  }
+  Fault worst;
+  for (const auto& slot : slots_)
+    if (slot.fault.kind != Fault::kNone && (worst.kind == Fault::kNone || slot.fault.id < worst.id))
+      worst = slot.fault;
+  if (worst.kind != Fault::kNone) raise(worst);
 }
 
-void Simulation::raise(const Fault& f, const char* where) const {
+void Simulation::raise(const Fault& f) const {
   std::ostringstream msg;
   msg.precision(9);
   msg << "step " << step_ << " (t = " << time_ << "): disk " << f.id << ": ";
@@ -326,7 +435,6 @@ void Simulation::raise(const Fault& f, const char* where) const {
     case Fault::kNone:
       break;
   }
-  msg << " [" << where << "]";
   throw SimulationError(msg.str());
 }
 
@@ -335,7 +443,8 @@ double Simulation::tangential_spring(std::int32_t id_a, std::int32_t id_b) const
   const auto& second = list_.second();
   const std::uint64_t key = pair_key(id_a, id_b);
   for (std::size_t k = 0; k < list_.pair_count(); ++k)
-    if (pair_key(p_.id[first[k]], p_.id[second[k]]) == key) return xi_[cur_][k];
+    if (pair_key(p_.id[first[k]], p_.id[second[k]]) == key)
+      return spring_valid(k) ? xi_[parity_][k] : 0.0;
   return 0.0;
 }
 
@@ -375,7 +484,7 @@ void Simulation::fill_snapshot(Snapshot& s) const {
     s.vz[i] = p_.vz[k];
     s.omega[i] = p_.omega[k];
     s.radius[i] = p_.radius[k];
-    s.mass[i] = 1.0 / p_.inv_mass[k];
+    s.mass[i] = p_.mass[k];
     s.flags[i] = p_.flags[k];
   }
 }
@@ -389,7 +498,7 @@ Snapshot Simulation::snapshot() const {
 double Simulation::kinetic_energy() const {
   double e = 0.0;
   for (std::size_t k = 0; k < p_.size(); ++k) {
-    const double m = 1.0 / p_.inv_mass[k], inertia = 1.0 / p_.inv_inertia[k];
+    const double m = p_.mass[k], inertia = 1.0 / p_.inv_inertia[k];
     e += 0.5 * m * (p_.vx[k] * p_.vx[k] + p_.vz[k] * p_.vz[k]) +
          0.5 * inertia * p_.omega[k] * p_.omega[k];
   }
@@ -404,7 +513,7 @@ double Simulation::potential_energy() const {
   };
   for (std::size_t k = 0; k < p_.size(); ++k) {
     const double r = p_.radius[k];
-    e += gravity_ * p_.z[k] / p_.inv_mass[k];
+    e += gravity_ * p_.z[k] * p_.mass[k];
     const double overlap[4] = {r - (p_.x[k] - b.x_left), r - (b.x_right - p_.x[k]),
                                r - (p_.z[k] - b.z_bottom), r - (b.z_lid - p_.z[k])};
     for (int w = 0; w < 4; ++w)
@@ -416,14 +525,16 @@ double Simulation::potential_energy() const {
     const auto a = static_cast<std::size_t>(first[k]), c = static_cast<std::size_t>(second[k]);
     const double rx = p_.x[a] - p_.x[c], rz = p_.z[a] - p_.z[c], d = p_.radius[a] + p_.radius[c];
     const double r = std::sqrt(rx * rx + rz * rz);
-    if (r < d) e += spring(scene_.contact, d - r, xi_[cur_][k]);
+    if (r < d) e += spring(scene_.contact, d - r, spring_valid(k) ? xi_[parity_][k] : 0.0);
   }
   return e;
 }
 
 std::size_t Simulation::bytes() const noexcept {
   return p_.bytes() + cells_.bytes() + list_.bytes() + history_.bytes() +
-         (xi_[0].capacity() + xi_[1].capacity()) * sizeof(double);
+         (xi_[0].capacity() + xi_[1].capacity()) * sizeof(double) +
+         (stamp_[0].capacity() + stamp_[1].capacity()) * sizeof(std::uint32_t) +
+         slots_.capacity() * sizeof(ThreadSlot);
 }
 
 }  // namespace vibrodem

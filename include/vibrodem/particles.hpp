@@ -6,7 +6,10 @@
 
 namespace vibrodem {
 
-enum ParticleFlag : std::uint8_t { kTracer = 1u << 0 };
+enum ParticleFlag : std::uint8_t {
+  kTracer = 1u << 0,
+  kWallSpring = 1u << 1,  // some wall_xi of this disk is live (engine-internal)
+};
 
 // Columns are indexed by the current storage slot; the storage is re-sorted by
 // cell from time to time, and id[] carries each disk's original index.
@@ -17,7 +20,7 @@ struct Particles {
   std::vector<double> fx, fz;      // force
   std::vector<double> torque;
   std::vector<double> radius;
-  std::vector<double> inv_mass, inv_inertia;
+  std::vector<double> mass, inv_mass, inv_inertia;
   std::vector<double> x0, z0;      // positions at the last neighbour-list build
   std::vector<double> wall_xi[4];  // tangential spring against each wall (left, right, bottom, lid)
   std::vector<std::int32_t> id;    // original index

@@ -13,6 +13,7 @@
 #include "vibrodem/particles.hpp"
 #include "vibrodem/scene.hpp"
 #include "vibrodem/snapshot.hpp"
+#include "vibrodem/spin_barrier.hpp"
 #include "vibrodem/walls.hpp"
 
 namespace vibrodem {
@@ -69,10 +70,16 @@ class Simulation {
 
  private:
   void init(const std::vector<DiskSpec>& disks);
-  template <bool kFriction>
-  void compute_forces(bool commit);
-  void forces();
-  void raise(const Fault& f, const char* where) const;
+  // One thread's share of a batch of steps inside the persistent parallel region.
+  void run_batch(int tid, std::int64_t steps, std::int64_t& done);
+  template <bool kFriction, bool kCommit>
+  void force_range(std::size_t lo, std::size_t hi, double time, int q, std::uint32_t tick,
+                   Fault& fault) noexcept;
+  void evaluate_all_forces(bool commit);
+  void rebuild_impl(bool resort, int q, std::uint32_t tick);
+  void split_work();
+  void raise(const Fault& f) const;
+  bool spring_valid(std::size_t k) const noexcept { return stamp_[parity_][k] == tick_; }
 
   Scene scene_;
   Derived derived_;
@@ -81,22 +88,35 @@ class Simulation {
   CellList cells_;
   NeighborList list_;
   ContactHistory history_;
-  std::vector<double> xi_[2];  // tangential spring per pair of list_, double-buffered
-  int cur_ = 0;
-  std::vector<Fault> faults_;  // one per thread
+  // Tangential spring per pair of list_, double-buffered by parity: a step reads
+  // buffer q and its pair's owner (lower slot) writes buffer q^1, stamped with
+  // the tick it is valid for, so pairs out of contact cost no write at all.
+  std::vector<double> xi_[2];
+  std::vector<std::uint32_t> stamp_[2];
+  int parity_ = 0;
+  std::uint32_t tick_ = 1;
+
+  struct alignas(64) ThreadSlot {
+    Fault fault;
+    double max_d2 = 0.0;
+  };
+  std::vector<ThreadSlot> slots_;
+  std::vector<std::size_t> chunk_;  // disks of thread t: chunk_[t] .. chunk_[t+1]
+  SpinBarrier barrier_;
   std::vector<double> scratch_d_;
   std::vector<std::int32_t> scratch_i_;
   std::vector<std::uint8_t> scratch_u8_;
 
   int threads_ = 1;
   bool friction_ = true;
+  bool verlet_ = true;
   std::int64_t step_ = 0;
   double time_ = 0.0, dt_ = 0.0;
   double gravity_ = 1.0, skin_ = 0.2;
   std::int64_t rebuilds_ = 0;
+  int rebuilds_since_resort_ = 0;
   LinearSpringDashpot pair_model_{}, wall_model_{};
   double max_overlap_ = 0.1;
-  int rebuilds_since_resort_ = 0;
 };
 
 }  // namespace vibrodem

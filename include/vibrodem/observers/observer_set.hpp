@@ -1,0 +1,78 @@
+// ObserverSet: the measurements a scene switches on, sampled by the run driver at fixed drive phases.
+#pragma once
+
+#include <cstdint>
+#include <limits>
+#include <nlohmann/json_fwd.hpp>
+#include <optional>
+
+#include "vibrodem/observers/local_order.hpp"
+#include "vibrodem/observers/phase_schedule.hpp"
+#include "vibrodem/observers/slip_observer.hpp"
+#include "vibrodem/observers/temperature_observer.hpp"
+#include "vibrodem/observers/tracer_observer.hpp"
+#include "vibrodem/scene.hpp"
+#include "vibrodem/snapshot.hpp"
+
+namespace vibrodem {
+
+class H5mdWriter;
+
+// Use from a time loop:
+//   ObserverSet obs(scene, dt, total_steps);
+//   while (obs.active() && obs.next_sample_step() <= step) {   // after every advance
+//     sim.fill_snapshot(snap);
+//     obs.sample(snap, obs.next_phase(), obs.next_cycle());
+//     obs.write_series(writer);                              // may be nullptr
+//   }
+//   ... obs.finish(writer); obs.summary(json);
+// With every measurement off, active() is false and next_sample_step() is the
+// largest int64: the loop never stops for the observers.
+class ObserverSet {
+ public:
+  static constexpr std::int64_t kNever = std::numeric_limits<std::int64_t>::max();
+
+  // total_steps (when > 0) sizes the per-period buffers up front.
+  ObserverSet(const Scene& scene, double dt, std::int64_t total_steps = 0);
+
+  // Some measurement is on and the drive has a period to sample.
+  bool active() const noexcept { return active_; }
+  // True when a measurement is on but the drive has no period (drive.omega = 0).
+  bool unschedulable() const noexcept { return requested_ && !schedule_.valid(); }
+  std::int64_t next_sample_step() const noexcept;
+  int next_phase() const noexcept { return next_phase_; }
+  std::int64_t next_cycle() const noexcept { return next_cycle_; }
+  const PhaseSchedule& schedule() const noexcept { return schedule_; }
+
+  // Feeds every enabled observer; afterwards the schedule points at the sample
+  // after (phase, cycle). Snapshots must come in schedule order.
+  void sample(const Snapshot& s, int phase, std::int64_t cycle);
+  // Streams what the last samples produced to w (nullptr: drops it).
+  void write_series(H5mdWriter* w);
+  // At the end of the run: the bouncing profile s(k) and the summary scalars into w.
+  void finish(H5mdWriter* w);
+  // j["observables"] = { s_c, s_b, convecting, bouncing, T_g_star, p_s, p_s_stderr,
+  // slip_periods, hexagonal_fraction, ... }; values of measurements that are off or
+  // have no sample yet are null.
+  void summary(nlohmann::ordered_json& j) const;
+
+  std::int64_t samples() const noexcept { return samples_; }
+  const TracerObserver* tracers() const noexcept { return tracers_ ? &*tracers_ : nullptr; }
+  const TemperatureObserver* temperature() const noexcept { return temperature_ ? &*temperature_ : nullptr; }
+  const SlipObserver* slip() const noexcept { return slip_ ? &*slip_ : nullptr; }
+  const OrderObserver* order() const noexcept { return order_ ? &*order_ : nullptr; }
+
+ private:
+  PhaseSchedule schedule_;
+  bool requested_ = false, active_ = false;
+  int next_phase_ = 0;
+  std::int64_t next_cycle_ = 0;
+  std::int64_t samples_ = 0, last_step_ = 0;
+  double last_time_ = 0.0;
+  std::optional<TracerObserver> tracers_;
+  std::optional<TemperatureObserver> temperature_;
+  std::optional<SlipObserver> slip_;
+  std::optional<OrderObserver> order_;
+};
+
+}  // namespace vibrodem

@@ -1,0 +1,150 @@
+// ObserverSet: schedule, dispatch and summary of the enabled measurements (include/vibrodem/observers/observer_set.hpp).
+#include "vibrodem/observers/observer_set.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <nlohmann/json.hpp>
+
+#include "vibrodem/io/h5md_writer.hpp"
+
+namespace vibrodem {
+
+ObserverSet::ObserverSet(const Scene& scene, double dt, std::int64_t total_steps) {
+  const Scene::Measure& m = scene.measure;
+  requested_ = m.tracers || m.temperature || m.slip || m.order;
+  schedule_ = PhaseSchedule(scene.drive.omega, scene.drive.phase, dt, m.phases_per_period,
+                            m.transient_periods);
+  active_ = requested_ && schedule_.valid();
+  if (!active_) return;
+  std::size_t periods = 0;
+  if (total_steps > 0) {
+    const double per = schedule_.period() / dt;
+    periods = static_cast<std::size_t>(std::max(0.0, std::ceil(static_cast<double>(total_steps) / per))) + 1;
+  }
+  if (m.tracers) tracers_.emplace(m.phases_per_period);
+  if (m.temperature) temperature_.emplace(scene.gravity);
+  if (m.slip) {
+    SlipParams p;
+    p.surface_depth = m.surface_depth;
+    p.threshold = m.slip_threshold;
+    p.min_neighbors = m.slip_min_neighbors;
+    p.cutoff = m.neighbor_cutoff;
+    slip_.emplace(p, periods);
+  }
+  if (m.order) order_.emplace(m.neighbor_cutoff, m.hex_threshold, m.square_threshold);
+}
+
+std::int64_t ObserverSet::next_sample_step() const noexcept {
+  return active_ ? schedule_.step_of(next_cycle_, next_phase_) : kNever;
+}
+
+void ObserverSet::sample(const Snapshot& s, int phase, std::int64_t cycle) {
+  if (tracers_) tracers_->sample(s, phase, cycle);
+  if (temperature_) temperature_->sample(s, phase, cycle);
+  if (slip_) slip_->sample(s, phase, cycle);
+  if (order_) order_->sample(s, phase, cycle);
+  ++samples_;
+  last_step_ = s.step;
+  last_time_ = s.time;
+  next_phase_ = phase + 1;
+  next_cycle_ = cycle;
+  if (next_phase_ >= schedule_.phases()) {
+    next_phase_ = 0;
+    ++next_cycle_;
+  }
+}
+
+void ObserverSet::write_series(H5mdWriter* w) {
+  if (w == nullptr) {
+    // Nothing to stream to: the pending values are simply superseded by the next sample.
+    return;
+  }
+  if (tracers_) tracers_->write_series(*w);
+  if (temperature_) temperature_->write_series(*w);
+  if (slip_) slip_->write_series(*w);
+  if (order_) order_->write_series(*w);
+}
+
+void ObserverSet::finish(H5mdWriter* w) {
+  if (w == nullptr || !active_) return;
+  write_series(w);
+  if (tracers_) {
+    if (tracers_->has_bouncing())
+      w->write_observable_vector("tracers/profile", last_step_, last_time_, tracers_->profile());
+    if (tracers_->has_convection()) {
+      w->write_summary_value("s_c", tracers_->s_c());
+      w->write_summary_value("convecting", tracers_->convecting() ? 1.0 : 0.0);
+    }
+    if (tracers_->has_bouncing()) {
+      w->write_summary_value("s_b", tracers_->s_b());
+      w->write_summary_value("bouncing", tracers_->bouncing() ? 1.0 : 0.0);
+    }
+  }
+  if (temperature_ && temperature_->samples() > 0) {
+    w->write_summary_value("T_g", temperature_->t_g());
+    w->write_summary_value("T_g_star", temperature_->t_g_star());
+  }
+  if (slip_ && slip_->periods() > 0) {
+    w->write_summary_value("p_s", slip_->p_s());
+    w->write_summary_value("p_s_stderr", slip_->p_s_stderr());
+    w->write_summary_value("slip_periods", static_cast<double>(slip_->periods()));
+    w->write_summary_value("bulk_disks", slip_->mean_bulk());
+  }
+  if (order_ && order_->samples() > 0) {
+    w->write_summary_value("hexagonal_fraction", order_->hexagonal_fraction());
+    w->write_summary_value("square_fraction", order_->square_fraction());
+    w->write_summary_value("disordered_fraction", order_->disordered_fraction());
+  }
+  w->flush();
+}
+
+void ObserverSet::summary(nlohmann::ordered_json& j) const {
+  nlohmann::ordered_json o;
+  const nlohmann::ordered_json null;
+  const auto value = [&](bool have, auto v) { return have ? nlohmann::ordered_json(v) : null; };
+  const bool tr = tracers_ && tracers_->has_convection();
+  const bool bo = tracers_ && tracers_->has_bouncing();
+  o["s_c"] = value(tr, tr ? tracers_->s_c() : 0.0);
+  o["s_b"] = value(bo, bo ? tracers_->s_b() : 0.0);
+  o["convecting"] = value(tr, tr && tracers_->convecting());
+  o["bouncing"] = value(bo, bo && tracers_->bouncing());
+  const bool te = temperature_ && temperature_->samples() > 0;
+  o["T_g_star"] = value(te, te ? temperature_->t_g_star() : 0.0);
+  const bool sl = slip_ && slip_->periods() > 0;
+  o["p_s"] = value(sl, sl ? slip_->p_s() : 0.0);
+  o["p_s_stderr"] = value(sl && slip_->periods() > 1, sl ? slip_->p_s_stderr() : 0.0);
+  o["slip_periods"] = value(bool(slip_), slip_ ? slip_->periods() : 0);
+  const bool ord = order_ && order_->samples() > 0;
+  o["hexagonal_fraction"] = value(ord, ord ? order_->hexagonal_fraction() : 0.0);
+  // Extras, present only for the measurements that are on.
+  if (tracers_) {
+    o["tracer_count"] = tracers_->tracer_count();
+    o["cycles"] = tracers_->variance_cycles();
+    o["complete_cycles"] = tracers_->complete_cycles();
+    o["sigma"] = tracers_->sigma();
+    o["s_b_profile"] = bo ? nlohmann::ordered_json(tracers_->profile()) : null;
+  }
+  if (temperature_) {
+    o["T_g"] = value(te, te ? temperature_->t_g() : 0.0);
+    o["temperature_samples"] = temperature_->samples();
+    o["temperature_gravity"] = temperature_->reference_gravity();
+  }
+  if (slip_) {
+    o["bulk_disks"] = value(sl, sl ? slip_->mean_bulk() : 0.0);
+    o["p_s_series"] = slip_->series();
+  }
+  if (order_) {
+    o["square_fraction"] = value(ord, ord ? order_->square_fraction() : 0.0);
+    o["disordered_fraction"] = value(ord, ord ? order_->disordered_fraction() : 0.0);
+    o["order_samples"] = order_->samples();
+  }
+  if (requested_) {
+    o["phases_per_period"] = schedule_.phases();
+    o["samples"] = samples_;
+    if (schedule_.valid()) o["first_sample_time"] = schedule_.time_of(0, 0);
+  }
+  if (unschedulable()) o["error"] = "measure needs drive.omega > 0: no drive period to sample";
+  j["observables"] = std::move(o);
+}
+
+}  // namespace vibrodem
