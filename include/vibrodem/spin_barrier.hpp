@@ -29,7 +29,7 @@ class SpinBarrier {
     }
     int spins = 0;
     while (sense_.load(std::memory_order_acquire) != local_sense) {
-      if (++spins > 4000) {
+      if (++spins > 1000) {
         std::this_thread::yield();
       } else {
 #if defined(__x86_64__) || defined(__i386__)
