@@ -1,0 +1,73 @@
+// Sweep: a grid of scene overrides over one base scene, run point by point as separate processes.
+#pragma once
+
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "vibrodem/scene.hpp"
+
+namespace vibrodem {
+
+// Raised for a bad sweep file or a grid point whose scene is invalid; the message names
+// the file, line and key (or the point and the scene's own message).
+class SweepError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// One grid point: its stable name (built from its grid values) and the overrides that make it.
+struct SweepPoint {
+  std::size_t index = 0;  // position in the grid's Cartesian order (first key slowest)
+  std::string name;       // e.g. "gamma1.5_count400_init-crystal-a"; also its directory
+  std::vector<std::pair<std::string, std::string>> values;  // grid key -> value as TOML text
+  std::vector<std::string> overrides;  // "key=value": [set] first, then the grid values
+  Derived derived;                     // of the validated scene
+  std::string init;                    // particles.init of the validated scene
+  int particles = 0;                   // particles.count of the validated scene
+  double cost = 0.0;                   // particles x total steps: the run order's key
+};
+
+// A parsed and validated sweep file:
+//   base = "scene.toml"      relative to the sweep file
+//   output = "dir"           relative to the sweep file (the command line may replace it)
+//   frames = false           write each point's H5MD trajectory (point/trajectory.h5)
+//   [set]                    fixed overrides, dotted scene keys -> value
+//   [grid]                   dotted scene keys -> lists of values; the Cartesian product
+struct Sweep {
+  std::string source;  // the sweep file
+  std::string base;    // absolute path of the base scene
+  std::string output;  // absolute output directory
+  bool frames = false;
+  std::vector<std::pair<std::string, std::string>> set;
+  std::vector<std::pair<std::string, std::vector<std::string>>> grid;
+  std::vector<SweepPoint> points;  // grid order
+};
+
+// Parses the sweep file and validates every point's scene (load_scene with its overrides).
+// output_override, when not empty, replaces the file's output (relative to the working directory).
+Sweep load_sweep(const std::string& path, const std::string& output_override = "");
+
+struct SweepOptions {
+  std::string executable;  // the vibrodem binary run for each point (default /proc/self/exe)
+  int jobs = 0;            // points run at once (0: cores / threads_per_job)
+  int threads_per_job = 1;
+  bool dry_run = false;    // print the plan, run nothing
+  bool quiet = false;      // no per-point lines
+};
+
+struct SweepReport {
+  std::size_t points = 0, ran = 0, skipped = 0, failed = 0;
+  double wall_seconds = 0.0;
+  std::string table;  // path of results.csv ("" on a dry run)
+};
+
+// Runs every unfinished point (largest expected cost first), then writes results.csv and
+// points.json in the output directory. A point is finished when point/summary.json exists
+// with "completed": true and point/point.json matches its overrides. A failed point is
+// recorded (point/error.txt and the table) and does not stop the others.
+SweepReport run_sweep(const Sweep& sweep, const SweepOptions& options);
+
+}  // namespace vibrodem

@@ -1,0 +1,26 @@
+// The `sweep` and `study` subcommands, registered on the command line by main.
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <string>
+
+namespace vibrodem::cli {
+
+class SweepCommands {
+ public:
+  explicit SweepCommands(CLI::App& app);  // adds the subcommands and their options
+  bool selected() const;                  // after parsing: was sweep or study chosen?
+  int run() const;                        // runs the chosen one; returns the exit status
+
+ private:
+  int run_sweep() const;
+  int run_study() const;
+
+  CLI::App* sweep_ = nullptr;
+  CLI::App* study_ = nullptr;
+  std::string sweep_file_, output_, source_;
+  int jobs_ = 0, threads_per_job_ = 1;
+  bool dry_run_ = false, quiet_ = false, quick_ = false;
+};
+
+}  // namespace vibrodem::cli
