@@ -440,7 +440,7 @@ TEST(SceneFiles, ExamplesAndGoodScenesLoad) {
   EXPECT_FALSE(def.text.empty());
   const Derived d = derive(def);
   EXPECT_DOUBLE_EQ(d.n_layers, 20.0);
-  EXPECT_NEAR(d.duration, 4 * kPi, 1e-12);
+  EXPECT_NEAR(d.duration, 6 * kPi, 1e-12);  // periods = 3
 
   const Scene list = load_scene(kScenes + "good_list.toml");
   ASSERT_EQ(list.particles.disks.size(), 2u);
