@@ -1,0 +1,106 @@
+// 1 and 2 threads give the same bits: driven beds, friction on and off, crystal and random starts.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <vector>
+
+#include "test_support.hpp"
+#include "vibrodem/initial_state.hpp"
+#include "vibrodem/simulation.hpp"
+
+namespace vibrodem {
+namespace {
+
+// Runs the scene from the given disks with 1 and with 2 threads for `steps` steps and
+// compares x, z, vx, vz and omega by memcmp (tolerance: none), plus the step count,
+// the number of list rebuilds, the contacts and the energies.
+void expect_thread_identity(const Scene& s, const std::vector<DiskSpec>& disks, std::int64_t steps) {
+  Simulation one(s, disks, 1), two(s, disks, 2);
+  ASSERT_EQ(one.threads(), 1);
+  ASSERT_EQ(two.threads(), 2);
+  // Compare along the way too, so a failure names the first chunk that differs.
+  const std::int64_t chunk = steps / 4;
+  for (int c = 0; c < 4; ++c) {
+    one.advance(chunk);
+    two.advance(chunk);
+    ASSERT_TRUE(test::snapshots_bitwise_equal(one.snapshot(), two.snapshot())) << "after step " << one.step_count();
+  }
+  EXPECT_EQ(one.rebuilds(), two.rebuilds());
+  EXPECT_GT(one.rebuilds(), 0) << "the run never rebuilt its list";
+  EXPECT_EQ(one.contact_count(), two.contact_count());
+  const double k1 = one.kinetic_energy(), k2 = two.kinetic_energy();
+  const double p1 = one.potential_energy(), p2 = two.potential_energy();
+  EXPECT_EQ(std::memcmp(&k1, &k2, sizeof k1), 0);
+  EXPECT_EQ(std::memcmp(&p1, &p2, sizeof p1), 0);
+  EXPECT_EQ(one.particles().id, two.particles().id) << "different storage order";
+  std::printf("  %zu disks, %lld steps, %lld rebuilds, %zu contacts, K = %.6e: identical\n", disks.size(),
+              static_cast<long long>(one.step_count()), static_cast<long long>(one.rebuilds()),
+              one.contact_count(), k1);
+}
+
+// A driven scene. With ramp_periods > 0 the amplitude grows from 0, so the bed stays
+// pressed on the plate for the first ~1.5 t0 (many loaded, frictional contacts); with
+// no ramp the plate hits the resting bed at A omega at t = 0 and throws it up (a jolt:
+// a dilute, colliding bed).
+Scene driven(int count, InitKind init, double gamma, double ramp_periods) {
+  Scene s;
+  s.particles.count = count;
+  s.particles.init = init;
+  s.drive.gamma = gamma;
+  s.drive.ramp_periods = ramp_periods;
+  validate_scene(s);
+  return s;
+}
+
+// Crystal A, 400 disks, Gamma = 2, paper's friction, amplitude ramped over half a period:
+// 20000 steps with ~900 loaded contacts at the end.
+TEST(ThreadIdentity, DrivenCrystal400WithFriction) {
+  const Scene s = driven(400, InitKind::kCrystalA, 2.0, 0.5);
+  expect_thread_identity(s, make_initial_disks(s, 1), 20000);
+}
+
+// Crystal A, 400 disks, Gamma = 2 without ramp (the jolt), frictionless (mu = 0: the
+// spin-free force loop), fixed side walls (only the plate moves).
+TEST(ThreadIdentity, JoltedCrystal400FrictionlessFixedSideWalls) {
+  Scene s = driven(400, InitKind::kCrystalA, 2.0, 0.0);
+  s.contact.mu = 0.0;
+  s.wall.mu = 0.0;
+  s.drive.move_side_walls = false;
+  const auto disks = make_initial_disks(s, 1);
+  Simulation probe(s, disks, 1);
+  ASSERT_FALSE(probe.friction());
+  expect_thread_identity(s, disks, 20000);
+}
+
+// A random pour of 200 disks, settled with 1 and with 2 threads (the settling run must
+// give the same bits too), then driven at Gamma = 2 with friction, amplitude ramped over
+// half a period (loaded, disordered contacts), 20000 steps.
+TEST(ThreadIdentity, DrivenRandomBed200) {
+  const Scene s = driven(200, InitKind::kRandom, 2.0, 0.5);
+  const auto disks1 = make_initial_disks(s, 1);
+  const auto disks2 = make_initial_disks(s, 2);
+  ASSERT_EQ(disks1.size(), disks2.size());
+  for (std::size_t i = 0; i < disks1.size(); ++i) {
+    ASSERT_EQ(std::memcmp(&disks1[i].x, &disks2[i].x, sizeof(double)), 0) << "settled disk " << i;
+    ASSERT_EQ(std::memcmp(&disks1[i].z, &disks2[i].z, sizeof(double)), 0) << "settled disk " << i;
+  }
+  expect_thread_identity(s, disks1, 20000);
+}
+
+// Spinning, sideways-moving disks in a ramped box at Gamma = 3 with a re-sort at every
+// rebuild: the harvest of springs into per-thread shards must still give the same bits.
+TEST(ThreadIdentity, AgitatedBedWithFrequentResorts) {
+  Scene s = driven(200, InitKind::kCrystalA, 3.0, 0.25);
+  s.neighbor.resort_every = 1;
+  auto disks = make_initial_disks(s, 1);
+  for (std::size_t i = 0; i < disks.size(); ++i) {
+    disks[i].vx = 0.5 * std::sin(1.7 * static_cast<double>(i));
+    disks[i].omega = 2.0 * std::cos(0.3 * static_cast<double>(i));
+  }
+  expect_thread_identity(s, disks, 20000);
+}
+
+}  // namespace
+}  // namespace vibrodem
