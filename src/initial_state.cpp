@@ -20,6 +20,9 @@ double bottom_at_start(const Scene& s) {
 }
 
 // Uniform in [0, 1) from the top 53 bits: the same numbers on every platform.
+// Below this largest speed the pour counts as landed and is quenched to rest.
+constexpr double kQuenchBelow = 0.05;
+
 double uniform01(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11) * 0x1.0p-53; }
 
 // Keeps the first n disks in row-major order (lowest rows first, then by x), with a
@@ -148,8 +151,10 @@ std::vector<DiskSpec> random_pour(const Scene& s, double& pour_height) {
 std::vector<DiskSpec> settle(const Scene& s, std::vector<DiskSpec> disks, double pour_height,
                              int threads) {
   // Settle in a static box tall enough for the pour, with its bottom where the real
-  // bottom is at t = 0: first with springs 100x softer (10x larger steps, the same
-  // restitution), then with the real ones, each until max |v| < settle_speed.
+  // bottom is at t = 0: first with springs up to 100x softer (up to 10x larger steps, the same
+  // restitution, at most 15% overlap on landing), then with the real ones, each
+  // until max |v| < settle_speed
+  // (with the quench below once max |v| < kQuenchBelow).
   const double z_bottom = bottom_at_start(s);
   Scene box = s;
   box.drive.amplitude = 0.0;
@@ -164,24 +169,51 @@ std::vector<DiskSpec> settle(const Scene& s, std::vector<DiskSpec> disks, double
   for (int stage = 0; stage < 2; ++stage) {
     Scene sc = box;
     if (stage == 0) {
+      // Softer springs keep the restitution when the damping scales with the
+      // square root of the stiffness; they are kept stiff enough that a disk
+      // falling the whole pour height overlaps by at most 15% on landing (a
+      // transient of the pour only: the second stage re-settles with the real springs).
+      const double v_fall = std::sqrt(2.0 * std::max(s.gravity, 0.0) * pour_height);
+      const double m = s.particles.density * M_PI * s.particles.diameter * s.particles.diameter / 4.0;
+      const double k_needed = m * std::pow(v_fall / (0.15 * s.particles.diameter), 2.0);
+      const double f = std::min(1.0, std::max(0.01, k_needed / s.contact.k_n));
       for (ContactParams* c : {&sc.contact, &sc.wall}) {
-        c->k_n *= 0.01;
-        c->k_t *= 0.01;
-        c->gamma_n *= 0.1;
-        c->gamma_t *= 0.1;
+        c->k_n *= f;
+        c->k_t *= f;
+        c->gamma_n *= std::sqrt(f);
+        c->gamma_t *= std::sqrt(f);
       }
+      sc.safety.max_overlap = std::max(sc.safety.max_overlap, 0.45);
     }
     Simulation sim(sc, disks, threads);
     const double t_max = 50.0 + 5.0 * std::sqrt(2.0 * pour_height / std::max(s.gravity, 1e-12));
     const std::int64_t check = 200;
+    // By then a disk dropped from the top of the pour has landed.
+    const double t_landed =
+        stage == 0 ? 1.5 * std::sqrt(2.0 * pour_height / std::max(s.gravity, 1e-12)) : 0.0;
     double v_max = 0.0;
     while (true) {
-      sim.advance(check);
-      const auto& p = sim.particles();
+      try {
+        sim.advance(check);
+      } catch (const SimulationError& e) {
+        throw SceneError(s.source + ": particles.init = \"random\": settling the pour failed: " +
+                         e.what());
+      }
+      auto& p = sim.mutable_particles();
       v_max = 0.0;
       for (std::size_t k = 0; k < p.size(); ++k)
         v_max = std::max(v_max, std::hypot(p.vx[k], p.vz[k]));
       if (sim.time() > 1.0 && v_max < s.particles.settle_speed) break;
+      // Once nothing is falling any more (after t_landed), rattlers and disks rolling on the
+      // surface would keep the pour from coming to rest: halve every velocity
+      // and spin at each check until it does (an initialisation device only).
+      if (sim.time() > t_landed && v_max < kQuenchBelow) {
+        for (std::size_t k = 0; k < p.size(); ++k) {
+          p.vx[k] *= 0.5;
+          p.vz[k] *= 0.5;
+          p.omega[k] *= 0.5;
+        }
+      }
       if (sim.time() > t_max) {
         std::ostringstream msg;
         msg << s.source << ": particles.init = \"random\": the pour did not settle within t = "
