@@ -6,6 +6,7 @@ option(VIBRODEM_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(VIBRODEM_BUILD_BENCH "Build the Google Benchmark suite" ON)
 option(VIBRODEM_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(VIBRODEM_WERROR "Treat compiler warnings as errors" OFF)
+option(VIBRODEM_MPI "Build the MPI sweep: mpirun -np K vibrodem sweep (docs/long_runs.md)" OFF)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -53,6 +54,12 @@ file(GLOB VIBRODEM_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src
 add_executable(vibrodem ${VIBRODEM_CLI_SOURCES})
 target_link_libraries(vibrodem PRIVATE vibrodem::core CLI11::CLI11 nlohmann_json::nlohmann_json vibrodem_flags)
 target_compile_definitions(vibrodem PRIVATE VIBRODEM_VERSION="${PROJECT_VERSION}")
+if(VIBRODEM_MPI)
+  # Only the command line talks MPI (src/cli/mpi_sweep.cpp); the core stays MPI-free.
+  find_package(MPI REQUIRED COMPONENTS CXX)
+  target_link_libraries(vibrodem PRIVATE MPI::MPI_CXX)
+  target_compile_definitions(vibrodem PRIVATE VIBRODEM_MPI=1)
+endif()
 
 if(VIBRODEM_BUILD_TESTS)
   enable_testing()

@@ -15,7 +15,9 @@ void NeighborList::build(const double* x, const double* z, const double* radius,
   first_.clear();
   second_.clear();
   // Half list: for each disk i (slot order), partners j > i in the 3x3 stencil.
+  half_start_.resize(n + 1);
   for (std::size_t i = 0; i < n; ++i) {
+    half_start_[i] = static_cast<std::int32_t>(first_.size());
     const int c = cell[i], cx = c % nx, cz = c / nx;
     for (int dz = -1; dz <= 1; ++dz) {
       const int zz = cz + dz;
@@ -37,6 +39,7 @@ void NeighborList::build(const double* x, const double* z, const double* radius,
       }
     }
   }
+  half_start_[n] = static_cast<std::int32_t>(first_.size());
   // Full rows by counting; within a row partners appear in pair order.
   row_start_.assign(n + 1, 0);
   for (std::size_t p = 0; p < first_.size(); ++p) {
@@ -46,19 +49,23 @@ void NeighborList::build(const double* x, const double* z, const double* radius,
   for (std::size_t i = 0; i < n; ++i) row_start_[i + 1] += row_start_[i];
   partner_.resize(2 * first_.size());
   pair_.resize(2 * first_.size());
+  side_.resize(2 * first_.size());
   cursor_.assign(row_start_.begin(), row_start_.end() - 1);
   for (std::size_t p = 0; p < first_.size(); ++p) {
     const std::int32_t a = first_[p], b = second_[p];
+    const auto pi = static_cast<std::int32_t>(p);
     partner_[cursor_[a]] = b;
-    pair_[cursor_[a]++] = static_cast<std::int32_t>(p);
+    side_[cursor_[a]] = 2 * pi;
+    pair_[cursor_[a]++] = pi;
     partner_[cursor_[b]] = a;
-    pair_[cursor_[b]++] = static_cast<std::int32_t>(p);
+    side_[cursor_[b]] = 2 * pi + 1;
+    pair_[cursor_[b]++] = pi;
   }
 }
 
 std::size_t NeighborList::bytes() const noexcept {
   return (first_.capacity() + second_.capacity() + row_start_.capacity() + partner_.capacity() +
-          pair_.capacity() + cursor_.capacity()) *
+          pair_.capacity() + side_.capacity() + cursor_.capacity() + half_start_.capacity()) *
          sizeof(std::int32_t);
 }
 

@@ -88,6 +88,12 @@ constexpr KeyInfo kKeys[] = {
     {"output.file", KeyKind::kLeaf},
     {"output.every", KeyKind::kLeaf},
     {"output.frames_per_period", KeyKind::kLeaf},
+    {"output.every_periods", KeyKind::kLeaf},
+    {"output.phases", KeyKind::kLeaf},
+    {"output.compression", KeyKind::kLeaf},
+    {"checkpoint", KeyKind::kTable},
+    {"checkpoint.file", KeyKind::kLeaf},
+    {"checkpoint.every_periods", KeyKind::kLeaf},
     {"measure", KeyKind::kTable},
     {"measure.tracers", KeyKind::kLeaf},
     {"measure.temperature", KeyKind::kLeaf},
@@ -103,6 +109,7 @@ constexpr KeyInfo kKeys[] = {
     {"measure.square_threshold", KeyKind::kLeaf},
     {"safety", KeyKind::kTable},
     {"safety.max_overlap", KeyKind::kLeaf},
+    {"safety.max_energy_growth", KeyKind::kLeaf},
 };
 
 const KeyInfo* find_key(std::string_view name) {
@@ -356,6 +363,21 @@ class Reader {
     return true;
   }
 
+  bool read(const std::string& key, std::vector<int>& out) const {
+    const toml::node* n = find(key);
+    if (!n) return false;
+    const auto* items = n->as_array();
+    if (!items) fail(where_.at_node(key, *n), "expected a list of integers");
+    out.clear();
+    for (const toml::node& item : *items) {
+      const auto* i = item.as_integer();
+      if (!i || i->get() < INT_MIN || i->get() > INT_MAX)
+        fail(where_.at_node(key, *n), "expected a list of integers");
+      out.push_back(static_cast<int>(i->get()));
+    }
+    return true;
+  }
+
   template <class E>
   bool read_choice(const std::string& key, E& out,
                    const std::vector<std::pair<std::string, E>>& choices) const {
@@ -512,6 +534,11 @@ void read_scene(const toml::table& root, const Locator& where, Scene& scene) {
   r.read("output.file", scene.output.file);
   r.read("output.every", scene.output.every);
   r.read("output.frames_per_period", scene.output.frames_per_period);
+  r.read("output.every_periods", scene.output.every_periods);
+  r.read("output.phases", scene.output.phases);
+  r.read("output.compression", scene.output.compression);
+  r.read("checkpoint.file", scene.checkpoint.file);
+  r.read("checkpoint.every_periods", scene.checkpoint.every_periods);
 
   Scene::Measure& m = scene.measure;
   r.read("measure.tracers", m.tracers);
@@ -528,6 +555,7 @@ void read_scene(const toml::table& root, const Locator& where, Scene& scene) {
   r.read("measure.square_threshold", m.square_threshold);
 
   r.read("safety.max_overlap", scene.safety.max_overlap);
+  r.read("safety.max_energy_growth", scene.safety.max_energy_growth);
 }
 
 // ---------------------------------------------------------------------------
@@ -685,6 +713,21 @@ void check_ranges(const Scene& s, const Checker& c) {
 
   c.require(s.output.every >= 0, "output.every", s.output.every, "must be >= 0");
   c.between("output.frames_per_period", s.output.frames_per_period, 1, 1'000'000);
+  c.non_negative("output.every_periods", s.output.every_periods);
+  c.require(!(s.output.every > 0 && s.output.every_periods > 0), "output.every_periods",
+            s.output.every_periods, "give output.every (steps) or output.every_periods, not both");
+  for (int k : s.output.phases)
+    c.require(k >= 0 && k < s.measure.phases_per_period, "output.phases", k,
+              "a phase index must be in 0 .. measure.phases_per_period - 1 = " +
+                  std::to_string(s.measure.phases_per_period - 1));
+  c.require(s.output.phases.empty() || s.drive.omega > 0, "drive.omega", s.drive.omega,
+            "output.phases (frames at drive phases) needs drive.omega > 0");
+  c.require(s.output.phases.empty() || s.output.every == 0, "output.phases", s.output.every,
+            "output.phases does not combine with output.every (steps); use output.every_periods");
+  c.between("output.compression", s.output.compression, 0, 9);
+  c.non_negative("checkpoint.every_periods", s.checkpoint.every_periods);
+  c.require(s.checkpoint.every_periods == 0 || s.drive.omega > 0, "checkpoint.every_periods",
+            s.checkpoint.every_periods, "needs drive.omega > 0 (a period is 2 pi / drive.omega)");
 
   const Scene::Measure& m = s.measure;
   c.between("measure.phases_per_period", m.phases_per_period, 1, 1'000'000);
@@ -697,6 +740,8 @@ void check_ranges(const Scene& s, const Checker& c) {
   c.unit_interval("measure.square_threshold", m.square_threshold);
 
   c.unit_interval("safety.max_overlap", s.safety.max_overlap);
+  c.require(s.safety.max_energy_growth == 0 || s.safety.max_energy_growth >= 1, "safety.max_energy_growth",
+            s.safety.max_energy_growth, "must be 0 (off) or >= 1 (a factor on the energy bound)");
 }
 
 double disk_mass(const Scene& s, double diameter) {
@@ -821,6 +866,22 @@ void check_physics(const Scene& s, const Checker& c) {
     const double t_c = std::min(contact_time(s.contact, m / 2), contact_time(s.wall, m));
     c.require(s.time.dt <= t_c / 2, "time.dt", s.time.dt,
               "fewer than 2 steps per contact (t_c = " + fmt(t_c) + ", so dt <= " + fmt(t_c / 2) + ")");
+  }
+  if (s.time.integrator == IntegratorKind::kGear4) {
+    // 5-value Gear on a damped spring: unstable above omega dt ~ 1.1 / 0.92 / 0.77 at
+    // gamma_n/omega = 0 / 0.1 / 0.2 (src/integrator_gear.cpp); the rule is a fit below those.
+    const auto gear_limit = [](double k_n, double gamma_n, double m_eff) {
+      const double w = std::sqrt(k_n / m_eff);
+      return 1.05 / (1 + 3.5 * gamma_n / w) / w;
+    };
+    const double limit = std::min(gear_limit(s.contact.k_n, s.contact.gamma_n, m / 2),
+                                  gear_limit(s.wall.k_n, s.wall.gamma_n, m));
+    const double dt = derive(s).dt;
+    const std::string rule = "dt = " + fmt(dt) + " exceeds the stability limit " + fmt(limit) +
+                             " of time.integrator = \"gear4\" (omega dt < 1.05 / (1 + 3.5 gamma_n/omega), "
+                             "omega = sqrt(k_n/m_eff))";
+    if (s.time.dt > 0) c.require(dt < limit, "time.dt", s.time.dt, rule);
+    else c.require(dt < limit, "time.steps_per_contact", s.time.steps_per_contact, rule);
   }
   if (s.time.duration == 0 && s.drive.omega == 0) {
     const std::string rule = "a run measured in time.periods needs drive.omega > 0 (a period is 2 pi/omega); "

@@ -46,6 +46,7 @@ void Simulation::init(const std::vector<DiskSpec>& disks) {
   skin_ = scene_.neighbor.skin;
   max_overlap_ = scene_.safety.max_overlap;
   verlet_ = scene_.time.integrator != IntegratorKind::kSemiImplicitEuler;
+  gear_ = scene_.time.integrator == IntegratorKind::kGear4;
   pair_model_ = LinearSpringDashpot::from(scene_.contact);
   wall_model_ = LinearSpringDashpot::from(scene_.wall);
   const auto has_friction = [](const ContactParams& c) {
@@ -81,6 +82,7 @@ void Simulation::init(const std::vector<DiskSpec>& disks) {
     xi_[b].reserve(4 * n);
     stamp_[b].reserve(4 * n);
   }
+  pair_force_.reserve(8 * n);
   rebuild(true);
   rebuilds_ = 0;
   // Forces at t = 0 for the first half kick; the springs are not advanced by it.
@@ -114,6 +116,7 @@ void Simulation::rebuild_impl(bool resort, int q, std::uint32_t tick) {
     xi_[b].resize(pairs);
     stamp_[b].assign(pairs, tick - 1);
   }
+  pair_force_.resize(2 * pairs);
   if (friction_ && history_.size() > 0) {
     const auto& first = list_.first();
     const auto& second = list_.second();
@@ -148,17 +151,79 @@ void Simulation::split_work() {
   }
 }
 
-// Forces and torques on disks lo..hi: gravity, the walls, then the disk's
-// partners in row order, so each disk's sum has a fixed order whatever the
-// thread split. A pair is evaluated in the frame of the row's disk: the other
-// row sees every input negated, which IEEE arithmetic reproduces exactly, and
-// the one sum whose terms trade places (the rim speeds) is taken in slot order.
+// Pass 1 of the forces: every pair of the half list whose first disk is in the
+// caller's slot range is evaluated once, and its force on each of its two disks
+// (+-(f_n n + f_t t)) and the tangential force f_t are stored for both sides, so
+// that pass 2 only adds. A pair out of contact stores zeros. Only the owner of a pair writes its spring, into
+// the buffer of the next parity, stamped with the tick it is valid for.
 template <bool kFriction, bool kCommit>
-void Simulation::force_range(std::size_t lo, std::size_t hi, double time, int q,
-                             std::uint32_t tick, Fault& fault) noexcept {
+void Simulation::pair_forces(std::size_t pa, std::size_t pb, int q, std::uint32_t tick,
+                             Fault& fault) noexcept {
+  const double dt = dt_, max_overlap = max_overlap_;
+  const LinearSpringDashpot pm = pair_model_;
+  const double* __restrict x = p_.x.data();
+  const double* __restrict z = p_.z.data();
+  const double* __restrict vx = p_.vx.data();
+  const double* __restrict vz = p_.vz.data();
+  const double* __restrict om = p_.omega.data();
+  const double* __restrict rad = p_.radius.data();
+  const double* __restrict inv_m = p_.inv_mass.data();
+  const std::int32_t* __restrict id = p_.id.data();
+  const std::int32_t* __restrict first = list_.first().data();
+  const std::int32_t* __restrict second = list_.second().data();
+  const double* __restrict xi_old = xi_[q].data();
+  const std::uint32_t* __restrict stamp_old = stamp_[q].data();
+  double* __restrict xi_new = xi_[q ^ 1].data();
+  std::uint32_t* __restrict stamp_new = stamp_[q ^ 1].data();
+  PairForce* __restrict pf = pair_force_.data();
+
+  for (std::size_t p = pa; p < pb; ++p) {
+    const auto a = static_cast<std::size_t>(first[p]), c = static_cast<std::size_t>(second[p]);
+    const double rx = x[a] - x[c], rz = z[a] - z[c];
+    const double d = rad[a] + rad[c];
+    const double r2 = rx * rx + rz * rz;
+    if (r2 >= d * d) {
+      pf[2 * p] = PairForce{};
+      pf[2 * p + 1] = PairForce{};
+      continue;
+    }
+    const double r = std::sqrt(r2), inv_r = 1.0 / r;
+    ContactGeometry geo;
+    geo.nx = rx * inv_r;
+    geo.nz = rz * inv_r;
+    geo.delta = d - r;
+    if (geo.delta > max_overlap * d) record(fault, Fault::kOverlap, id[a], geo.delta / d);
+    const double dvx = vx[a] - vx[c], dvz = vz[a] - vz[c];
+    geo.v_n = dvx * geo.nx + dvz * geo.nz;
+    geo.m_eff = 1.0 / (inv_m[a] + inv_m[c]);
+    double f_n, f_t = 0.0;
+    if constexpr (kFriction) {
+      geo.v_t = -dvx * geo.nz + dvz * geo.nx - (rad[a] * om[a] + rad[c] * om[c]);
+      double spring = stamp_old[p] == tick ? xi_old[p] : 0.0;
+      const ContactForce cf = pm.evaluate(geo, spring, dt);
+      if constexpr (kCommit) {
+        xi_new[p] = spring;
+        stamp_new[p] = tick + 1;
+      }
+      f_n = cf.f_n;
+      f_t = cf.f_t;
+    } else {
+      f_n = pm.normal(geo);
+    }
+    const double px = f_n * geo.nx - f_t * geo.nz, pz = f_n * geo.nz + f_t * geo.nx;
+    pf[2 * p] = PairForce{px, pz, f_t};
+    pf[2 * p + 1] = PairForce{-px, -pz, f_t};
+  }
+}
+
+// Pass 2: the force and torque on each disk of lo..hi: gravity, its pairs in row
+// order (torque -R_i f_t on both disks of a pair, SPEC.md), then the walls. Each disk's sum has a fixed order whatever
+// the thread split, and only the disk's own thread writes it.
+template <bool kFriction, bool kCommit>
+void Simulation::disk_forces(std::size_t lo, std::size_t hi, double time, Fault& fault) noexcept {
   const BoxState b = drive_.at(time);
   const double dt = dt_, g = gravity_, max_overlap = max_overlap_;
-  const LinearSpringDashpot pm = pair_model_, wm = wall_model_;
+  const LinearSpringDashpot wm = wall_model_;
   const double* __restrict x = p_.x.data();
   const double* __restrict z = p_.z.data();
   const double* __restrict vx = p_.vx.data();
@@ -166,7 +231,6 @@ void Simulation::force_range(std::size_t lo, std::size_t hi, double time, int q,
   const double* __restrict om = p_.omega.data();
   const double* __restrict rad = p_.radius.data();
   const double* __restrict mass = p_.mass.data();
-  const double* __restrict inv_m = p_.inv_mass.data();
   const std::int32_t* __restrict id = p_.id.data();
   std::uint8_t* __restrict flags = p_.flags.data();
   double* __restrict fx = p_.fx.data();
@@ -174,54 +238,20 @@ void Simulation::force_range(std::size_t lo, std::size_t hi, double time, int q,
   double* __restrict tq = p_.torque.data();
   double* wall_xi[4] = {p_.wall_xi[0].data(), p_.wall_xi[1].data(), p_.wall_xi[2].data(),
                         p_.wall_xi[3].data()};
-  const double* __restrict xi_old = xi_[q].data();
-  const std::uint32_t* __restrict stamp_old = stamp_[q].data();
-  double* __restrict xi_new = xi_[q ^ 1].data();
-  std::uint32_t* __restrict stamp_new = stamp_[q ^ 1].data();
   const std::int32_t* __restrict row = list_.row_start().data();
-  const std::int32_t* __restrict partner = list_.partner().data();
-  const std::int32_t* __restrict pair = list_.pair_of_entry().data();
+  const std::int32_t* __restrict side = list_.side_of_entry().data();
+  const PairForce* __restrict pf = pair_force_.data();
 
   for (std::size_t i = lo; i < hi; ++i) {
     const double xi = x[i], zi = z[i], ri = rad[i], vxi = vx[i], vzi = vz[i];
-    double f_x = 0.0, f_z = -g * mass[i], torque = 0.0;
-
+    double f_x = 0.0, f_z = -g * mass[i], sum_t = 0.0;
     for (std::int32_t e = row[i]; e < row[i + 1]; ++e) {
-      const auto j = static_cast<std::size_t>(partner[e]);
-      const double rx = xi - x[j], rz = zi - z[j];
-      const double d = ri + rad[j];
-      const double r2 = rx * rx + rz * rz;
-      if (r2 >= d * d) continue;
-      const double r = std::sqrt(r2), inv_r = 1.0 / r;
-      ContactGeometry geo;
-      geo.nx = rx * inv_r;
-      geo.nz = rz * inv_r;
-      geo.delta = d - r;
-      if (geo.delta > max_overlap * d) record(fault, Fault::kOverlap, id[i], geo.delta / d);
-      const double dvx = vxi - vx[j], dvz = vzi - vz[j];
-      geo.v_n = dvx * geo.nx + dvz * geo.nz;
-      geo.m_eff = 1.0 / (inv_m[i] + inv_m[j]);
-      double f_n, f_t = 0.0;
-      if constexpr (kFriction) {
-        const std::size_t a = std::min(i, j), c = std::max(i, j);
-        const double rim = rad[a] * om[a] + rad[c] * om[c];
-        geo.v_t = -dvx * geo.nz + dvz * geo.nx - rim;
-        const auto p = static_cast<std::size_t>(pair[e]);
-        double spring = stamp_old[p] == tick ? xi_old[p] : 0.0;
-        const ContactForce cf = pm.evaluate(geo, spring, dt);
-        if (kCommit && i == a) {
-          xi_new[p] = spring;
-          stamp_new[p] = tick + 1;
-        }
-        f_n = cf.f_n;
-        f_t = cf.f_t;
-        torque -= ri * f_t;
-      } else {
-        f_n = pm.normal(geo);
-      }
-      f_x += f_n * geo.nx - f_t * geo.nz;
-      f_z += f_n * geo.nz + f_t * geo.nx;
+      const PairForce& f = pf[side[e]];
+      f_x += f.fx;
+      f_z += f.fz;
+      if constexpr (kFriction) sum_t += f.ft;
     }
+    double torque = -ri * sum_t;
 
     // Walls: one test for the common case of a disk clear of all four.
     const double gap = std::min(std::min(xi - b.x_left, b.x_right - xi),
@@ -279,17 +309,20 @@ void Simulation::force_range(std::size_t lo, std::size_t hi, double time, int q,
 
 void Simulation::evaluate_all_forces(bool commit) {
   Fault fault;
-  const std::size_t n = p_.size();
+  const std::size_t n = p_.size(), pairs = list_.pair_count();
   if (friction_) {
     if (commit) {
-      force_range<true, true>(0, n, time_, parity_, tick_, fault);
+      pair_forces<true, true>(0, pairs, parity_, tick_, fault);
+      disk_forces<true, true>(0, n, time_, fault);
       parity_ ^= 1;
       ++tick_;
     } else {
-      force_range<true, false>(0, n, time_, parity_, tick_, fault);
+      pair_forces<true, false>(0, pairs, parity_, tick_, fault);
+      disk_forces<true, false>(0, n, time_, fault);
     }
   } else {
-    force_range<false, false>(0, n, time_, parity_, tick_, fault);
+    pair_forces<false, false>(0, pairs, parity_, tick_, fault);
+    disk_forces<false, false>(0, n, time_, fault);
   }
   if (fault.kind != Fault::kNone) raise(fault);
 }
@@ -300,8 +333,8 @@ void Simulation::evaluate_all_forces(bool commit) {
 // in the damping term only (the contact time and restitution tests bound its effect).
 // The tangential spring advances once per step, inside the force evaluation.
 // Within a batch the closing half kick of one step and the opening half kick of
-// the next run in one pass, as two separate additions: the same bits as
-// stepping one at a time. Semi-implicit Euler: v += F(x, v) dt/m, x += v dt.
+// the next run in the pass that sums the forces, as two separate additions: the
+// same bits as stepping one at a time. Semi-implicit Euler: v += F(x, v) dt/m, x += v dt.
 void Simulation::run_batch(int tid, std::int64_t steps, std::int64_t& done) {
   const double dt = dt_, kick = verlet_ ? 0.5 * dt_ : dt_;
   const bool spin = friction_;
@@ -321,15 +354,17 @@ void Simulation::run_batch(int tid, std::int64_t steps, std::int64_t& done) {
   const std::int64_t step0 = step_;
   int q = parity_;
   std::uint32_t tick = tick_;
+  const auto t = static_cast<std::size_t>(tid);
 
-  for (std::int64_t s = 0; s < steps; ++s) {
-    const std::size_t lo = chunk_[static_cast<std::size_t>(tid)];
-    const std::size_t hi = chunk_[static_cast<std::size_t>(tid) + 1];
+  // Opening kick (once, or twice to close the previous step too) and drift.
+  const auto kick_drift = [&](bool close_previous) {
     double max_d2 = 0.0;
-    for (std::size_t i = lo; i < hi; ++i) {
+    const double* __restrict x0 = p_.x0.data();
+    const double* __restrict z0 = p_.z0.data();
+    for (std::size_t i = chunk_[t]; i < chunk_[t + 1]; ++i) {
       const double ax = fx[i] * inv_m[i], az = fz[i] * inv_m[i];
       double ux = vx[i], uz = vz[i];
-      if (verlet_ && s > 0) {  // the previous step's closing half kick
+      if (close_previous) {
         ux += ax * kick;
         uz += az * kick;
       }
@@ -340,19 +375,34 @@ void Simulation::run_batch(int tid, std::int64_t steps, std::int64_t& done) {
       if (spin) {
         const double alpha = tq[i] * inv_i[i];
         double w = om[i];
-        if (verlet_ && s > 0) w += alpha * kick;
+        if (close_previous) w += alpha * kick;
         om[i] = w + alpha * kick;
       }
       x[i] += ux * dt;
       z[i] += uz * dt;
-      const double dx = x[i] - p_.x0[i], dz = z[i] - p_.z0[i];
+      const double dx = x[i] - x0[i], dz = z[i] - z0[i];
       max_d2 = std::max(max_d2, dx * dx + dz * dz);
     }
     slot.max_d2 = max_d2;
+  };
+
+  // Faults are read only where no thread can be writing them: the disk pass's
+  // after the barrier that follows it, the pair pass's after the next one.
+  const auto any_fault = [&](Fault ThreadSlot::*which) {
+    for (const auto& other : slots_)
+      if ((other.*which).kind != Fault::kNone) return true;
+    return false;
+  };
+  kick_drift(false);
+  for (std::int64_t s = 0; s < steps; ++s) {
     barrier_.wait(sense);
+    if (any_fault(&ThreadSlot::disk_fault)) {  // the previous step's disk pass failed
+      if (tid == 0) done = s;
+      return;
+    }
     double worst = 0.0;
     for (const auto& other : slots_) worst = std::max(worst, other.max_d2);
-    // A NaN displacement compares false here; the force pass catches it.
+    // A NaN displacement compares false here; the disk pass catches it.
     if (worst > limit) {
       barrier_.wait(sense);  // everyone has read the maxima before they change
       if (tid == 0) {
@@ -362,29 +412,33 @@ void Simulation::run_batch(int tid, std::int64_t steps, std::int64_t& done) {
       barrier_.wait(sense);
     }
     const double time = static_cast<double>(step0 + s + 1) * dt;
-    const std::size_t flo = chunk_[static_cast<std::size_t>(tid)];
-    const std::size_t fhi = chunk_[static_cast<std::size_t>(tid) + 1];
+    const auto& half = list_.half_start();
+    const auto pa = static_cast<std::size_t>(half[chunk_[t]]);
+    const auto pb = static_cast<std::size_t>(half[chunk_[t + 1]]);
+    if (friction_)
+      pair_forces<true, true>(pa, pb, q, tick, slot.pair_fault);
+    else
+      pair_forces<false, false>(pa, pb, q, tick, slot.pair_fault);
+    barrier_.wait(sense);
+    if (any_fault(&ThreadSlot::pair_fault)) {
+      if (tid == 0) done = s + 1;
+      return;
+    }
     if (friction_) {
-      force_range<true, true>(flo, fhi, time, q, tick, slot.fault);
+      disk_forces<true, true>(chunk_[t], chunk_[t + 1], time, slot.disk_fault);
       q ^= 1;
       ++tick;
     } else {
-      force_range<false, false>(flo, fhi, time, q, tick, slot.fault);
+      disk_forces<false, false>(chunk_[t], chunk_[t + 1], time, slot.disk_fault);
     }
-    barrier_.wait(sense);
-    bool failed = false;
-    for (const auto& other : slots_) failed = failed || other.fault.kind != Fault::kNone;
-    if (failed || s + 1 == steps) {
-      if (tid == 0) done = s + 1;
-      if (failed) return;  // the state stays as the faulty step left it
-      break;
-    }
+    if (s + 1 < steps) kick_drift(verlet_);
   }
+  barrier_.wait(sense);
+  if (tid == 0) done = steps;
+  if (any_fault(&ThreadSlot::disk_fault)) return;
   // Closing half kick of the last step: the state is synchronised again.
   if (verlet_) {
-    const std::size_t lo = chunk_[static_cast<std::size_t>(tid)];
-    const std::size_t hi = chunk_[static_cast<std::size_t>(tid) + 1];
-    for (std::size_t i = lo; i < hi; ++i) {
+    for (std::size_t i = chunk_[t]; i < chunk_[t + 1]; ++i) {
       vx[i] += fx[i] * inv_m[i] * kick;
       vz[i] += fz[i] * inv_m[i] * kick;
       if (spin) om[i] += tq[i] * inv_i[i] * kick;
@@ -396,7 +450,9 @@ void Simulation::step() { advance(1); }
 
 void Simulation::advance(std::int64_t steps) {
   if (steps <= 0) return;
+  if (gear_) { advance_gear(steps); return; }
   for (auto& slot : slots_) slot = ThreadSlot{};
+  barrier_.reset(threads_);  // each thread's sense starts false in run_batch
   std::int64_t done = 0;
   if (threads_ == 1) {
     run_batch(0, steps, done);
@@ -412,8 +468,8 @@ void Simulation::advance(std::int64_t steps) {
   }
   Fault worst;
   for (const auto& slot : slots_)
-    if (slot.fault.kind != Fault::kNone && (worst.kind == Fault::kNone || slot.fault.id < worst.id))
-      worst = slot.fault;
+    for (const Fault& f : {slot.pair_fault, slot.disk_fault})
+      if (f.kind != Fault::kNone && (worst.kind == Fault::kNone || f.id < worst.id)) worst = f;
   if (worst.kind != Fault::kNone) raise(worst);
 }
 
@@ -534,6 +590,7 @@ std::size_t Simulation::bytes() const noexcept {
   return p_.bytes() + cells_.bytes() + list_.bytes() + history_.bytes() +
          (xi_[0].capacity() + xi_[1].capacity()) * sizeof(double) +
          (stamp_[0].capacity() + stamp_[1].capacity()) * sizeof(std::uint32_t) +
+         pair_force_.capacity() * sizeof(PairForce) +
          slots_.capacity() * sizeof(ThreadSlot);
 }
 

@@ -515,6 +515,17 @@ SweepReport run_sweep(const Sweep& sweep, const SweepOptions& options) {
                    ok ? "" : ": ", ok ? "" : st["error"].get<std::string>().c_str());
   }
 
+  write_sweep_table(sweep, report);
+  report.wall_seconds = wall_clock() - start;
+  return report;
+}
+
+bool sweep_point_finished(const Sweep& sweep, const SweepPoint& point) {
+  return finished(sweep, point, fs::path(sweep.output) / point.name);
+}
+
+void write_sweep_table(const Sweep& sweep, SweepReport& report) {
+  const fs::path out(sweep.output);
   // The table: one row per point in grid order.
   std::vector<Json> summaries, statuses;
   std::vector<std::string> observables(std::begin(kObservables), std::end(kObservables));
@@ -562,8 +573,6 @@ SweepReport run_sweep(const Sweep& sweep, const SweepOptions& options) {
   report.table = (out / "results.csv").string();
   write_atomically(report.table, csv.str());
   report.failed = failed_rows;
-  report.wall_seconds = wall_clock() - start;
-  return report;
 }
 
 }  // namespace vibrodem

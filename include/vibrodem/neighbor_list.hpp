@@ -24,11 +24,15 @@ class NeighborList {
   const std::vector<std::int32_t>& row_start() const noexcept { return row_start_; }
   const std::vector<std::int32_t>& partner() const noexcept { return partner_; }
   const std::vector<std::int32_t>& pair_of_entry() const noexcept { return pair_; }
+  // For entry e of row i: 2 p + 0 when i is the pair's first disk, 2 p + 1 when second.
+  const std::vector<std::int32_t>& side_of_entry() const noexcept { return side_; }
+  // Pairs whose first disk is slot i are half_start[i] .. half_start[i+1].
+  const std::vector<std::int32_t>& half_start() const noexcept { return half_start_; }
   std::size_t bytes() const noexcept;
 
  private:
   std::vector<std::int32_t> first_, second_;
-  std::vector<std::int32_t> row_start_, partner_, pair_;
+  std::vector<std::int32_t> row_start_, partner_, pair_, side_, half_start_;
   std::vector<std::int32_t> cursor_;
 };
 

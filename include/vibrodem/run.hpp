@@ -13,6 +13,10 @@ struct RunOptions {
   std::string output;       // H5MD path; "" = scene's output.file
   std::string summary;      // JSON path; "" = none
   bool quiet = false;       // no progress on stderr
+  // Long runs (docs/long_runs.md).
+  std::int64_t total_steps = 0;  // run up to this step; 0 = the scene's (resume: the checkpoint's) end
+  std::string checkpoint;        // checkpoint file; "" = scene's checkpoint.file (resume: the file resumed)
+  bool handle_signals = false;   // SIGINT/SIGTERM: checkpoint, stop cleanly, result.signal says which
 };
 
 struct RunResult {
@@ -29,11 +33,23 @@ struct RunResult {
   std::string output;
   std::string error;        // non-empty when the run stopped on a SimulationError
   std::string summary_json; // the summary as written
+  int signal = 0;           // SIGINT or SIGTERM when a signal stopped the run
+  std::string checkpoint;   // checkpoint file ("" = none)
+  std::int64_t checkpoints = 0;
+  double checkpoint_seconds = 0.0;  // wall time spent writing checkpoints
+  bool appended = false;    // resume continued the run's own H5MD file
 };
 
 // Runs the scene to its end. A SimulationError stops the run: the output file keeps
 // every frame written so far, the summary records the error, and result.error says it.
 RunResult run_scene(const Scene& scene, const RunOptions& options);
+
+// Continues the run saved in a checkpoint (io/checkpoint.hpp) up to options.total_steps (0:
+// the end it was heading for), bitwise as if it had never stopped. Output: with
+// options.output empty or equal to the run's own H5MD file, that file is continued (cut
+// back to the checkpoint); otherwise a new file starting at the resume step. Throws
+// CheckpointError for an unusable checkpoint, std::runtime_error for an unusable output.
+RunResult resume_run(const std::string& checkpoint, const RunOptions& options);
 
 // Progress line on stderr: a bar with rate and ETA on a terminal, sparse plain lines otherwise.
 class Progress {

@@ -89,7 +89,19 @@ struct Scene {
     std::string file;             // H5MD path ("" = no trajectory file)
     std::int64_t every = 0;       // steps between frames (0 = frames_per_period)
     int frames_per_period = 10;   // used when every = 0 (and the box is driven)
+    // Long runs (docs/long_runs.md): a frame every this many periods (0 = off; overrides
+    // frames_per_period; not with every); with phases, at those phase indices (of
+    // measure.phases_per_period per period) of every every_periods-th period (default 1).
+    double every_periods = 0.0;
+    std::vector<int> phases;
+    int compression = 0;          // deflate level 0-9 of the trajectory's datasets
   } output;
+
+  // Checkpoints for restart (vibrodem resume; docs/long_runs.md).
+  struct Checkpointing {
+    std::string file;             // "" = no checkpoints
+    double every_periods = 0.0;   // also one every this many periods (0 = only at the end and on a signal)
+  } checkpoint;
 
   struct Measure {
     bool tracers = false;
@@ -108,6 +120,9 @@ struct Scene {
 
   struct Safety {
     double max_overlap = 0.1;  // stop when an overlap exceeds this fraction of the pair's d
+    // Stop when the bed's energy exceeds this factor times what it started with plus what
+    // gravity and the drive can supply (include/vibrodem/safety.hpp); 0 = no check.
+    double max_energy_growth = 0.0;
   } safety;
 };
 

@@ -18,6 +18,8 @@
 
 namespace vibrodem {
 
+struct EngineState;  // io/checkpoint.hpp
+
 // A run that went numerically wrong: the message names step, time, disk id and quantity.
 class SimulationError : public std::runtime_error {
  public:
@@ -68,18 +70,30 @@ class Simulation {
   double potential_energy() const; // gravity (relative to z = 0) + normal and tangential springs
   std::size_t bytes() const noexcept;
 
+  // Checkpoint and restart (src/simulation_state.cpp): save_state copies every bit the
+  // next steps depend on; load_state puts it back into a Simulation built from the same
+  // scene and disks (any thread count) and rebuilds the neighbour list from the saved
+  // build positions, checking that it comes out pair for pair as saved.
+  void save_state(EngineState& state) const;
+  void load_state(const EngineState& state);
+
  private:
   void init(const std::vector<DiskSpec>& disks);
   // One thread's share of a batch of steps inside the persistent parallel region.
   void run_batch(int tid, std::int64_t steps, std::int64_t& done);
   template <bool kFriction, bool kCommit>
-  void force_range(std::size_t lo, std::size_t hi, double time, int q, std::uint32_t tick,
-                   Fault& fault) noexcept;
+  void pair_forces(std::size_t pa, std::size_t pb, int q, std::uint32_t tick, Fault& fault) noexcept;
+  template <bool kFriction, bool kCommit>
+  void disk_forces(std::size_t lo, std::size_t hi, double time, Fault& fault) noexcept;
   void evaluate_all_forces(bool commit);
   void rebuild_impl(bool resort, int q, std::uint32_t tick);
   void split_work();
   void raise(const Fault& f) const;
   bool spring_valid(std::size_t k) const noexcept { return stamp_[parity_][k] == tick_; }
+  // Gear predictor-corrector (time.integrator = "gear4"), src/integrator_gear.cpp.
+  void advance_gear(std::int64_t steps);
+  void gear_start();
+  void gear_follow_storage_order();
 
   Scene scene_;
   Derived derived_;
@@ -95,9 +109,15 @@ class Simulation {
   std::vector<std::uint32_t> stamp_[2];
   int parity_ = 0;
   std::uint32_t tick_ = 1;
+  // Within a step: the force of pair p on its first (2p) and second (2p+1) disk,
+  // and its tangential force.
+  struct PairForce {
+    double fx = 0.0, fz = 0.0, ft = 0.0;
+  };
+  std::vector<PairForce> pair_force_;
 
   struct alignas(64) ThreadSlot {
-    Fault fault;
+    Fault pair_fault, disk_fault;
     double max_d2 = 0.0;
   };
   std::vector<ThreadSlot> slots_;
@@ -117,6 +137,17 @@ class Simulation {
   int rebuilds_since_resort_ = 0;
   LinearSpringDashpot pair_model_{}, wall_model_{};
   double max_overlap_ = 0.1;
+
+  // Gear state beyond x, v (in p_) and omega: scaled derivatives b_k = dt^k/k! d^k x/dt^k
+  // (k = 2..4) of the position and s_k = dt^k/k! d^k omega/dt^k (k = 1..4) of the spin,
+  // per storage slot; id records the slot order they were stored in.
+  struct GearState {
+    std::vector<double> bx[3], bz[3], s[4];
+    std::vector<std::int32_t> id;
+    std::vector<std::int32_t> scratch;
+  };
+  bool gear_ = false;
+  GearState gear_state_;
 };
 
 }  // namespace vibrodem

@@ -70,4 +70,10 @@ struct SweepReport {
 // recorded (point/error.txt and the table) and does not stop the others.
 SweepReport run_sweep(const Sweep& sweep, const SweepOptions& options);
 
+// The pieces run_sweep is made of, for other schedulers (the MPI sweep, src/cli/mpi_sweep.cpp):
+// whether a point is finished (as above), and results.csv from the point directories
+// (sets report.table and report.failed).
+bool sweep_point_finished(const Sweep& sweep, const SweepPoint& point);
+void write_sweep_table(const Sweep& sweep, SweepReport& report);
+
 }  // namespace vibrodem

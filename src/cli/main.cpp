@@ -6,6 +6,7 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 
+#include "long_run_commands.hpp"
 #include "sweep_commands.hpp"
 #include "vibrodem/run.hpp"
 #include "vibrodem/scene.hpp"
@@ -38,25 +39,9 @@ int cmd_info(const vibrodem::Scene& scene) {
   return 0;
 }
 
-int cmd_run(const vibrodem::Scene& scene, const vibrodem::RunOptions& options) {
-  const vibrodem::RunResult r = vibrodem::run_scene(scene, options);
-  if (!options.quiet) {
-    std::fprintf(stderr, "vibrodem: %zu disks, %lld steps (t = %.4g), %d thread%s, %.3g s, %.1f ns per particle-step\n",
-                 r.particles, static_cast<long long>(r.steps), r.simulated_time, r.threads,
-                 r.threads == 1 ? "" : "s", r.wall_seconds,
-                 r.particle_steps_per_second > 0 ? 1e9 / r.particle_steps_per_second : 0.0);
-    if (!r.output.empty())
-      std::fprintf(stderr, "vibrodem: %lld frames written to %s\n", static_cast<long long>(r.frames),
-                   r.output.c_str());
-    if (!options.summary.empty())
-      std::fprintf(stderr, "vibrodem: summary written to %s\n", options.summary.c_str());
-  }
-  if (!r.error.empty()) {
-    std::fprintf(stderr, "vibrodem: error: the run went numerically wrong and was stopped: %s\n",
-                 r.error.c_str());
-    return 3;
-  }
-  return 0;
+int cmd_run(const vibrodem::Scene& scene, vibrodem::RunOptions options) {
+  options.handle_signals = true;  // SIGINT/SIGTERM: checkpoint and stop cleanly (exit 130/143)
+  return vibrodem::cli::report_run(vibrodem::run_scene(scene, options), options);
 }
 
 }  // namespace
@@ -84,12 +69,14 @@ int main(int argc, char** argv) {
   info->add_option("--set", sets, "Override a scene key: KEY=VALUE")->allow_extra_args(false);
 
   const vibrodem::cli::SweepCommands sweep_commands(app);
+  const vibrodem::cli::LongRunCommands long_run_commands(app);  // resume, features, MPI sweep
 
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e);
   }
+  if (long_run_commands.selected()) return long_run_commands.run();
   if (sweep_commands.selected()) return sweep_commands.run();
   try {
     const vibrodem::Scene scene = vibrodem::load_scene(scene_path, sets);

@@ -560,6 +560,130 @@ struct H5mdWriter::Impl {
           "cannot write dataset " + full);
   }
 
+  // ----- Reopening for append (vibrodem resume) -----
+
+  Hid open_group(hid_t parent, const std::string& name, const std::string& full) const {
+    if (check(H5Lexists(parent, name.c_str(), H5P_DEFAULT), "cannot look up " + full) <= 0)
+      throw std::runtime_error(path + ": cannot continue this file: it has no " + full);
+    return Hid(check(H5Gopen2(parent, name.c_str(), H5P_DEFAULT), "cannot open group " + full),
+               H5Gclose);
+  }
+
+  std::string read_string(hid_t parent, const std::string& name, const std::string& full) const {
+    Hid ds(check(H5Dopen2(parent, name.c_str(), H5P_DEFAULT), "cannot open dataset " + full),
+           H5Dclose);
+    Hid type = string_type();
+    char* p = nullptr;
+    check(H5Dread(ds.get(), type.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, &p), "cannot read " + full);
+    std::string out = p ? p : "";
+    H5free_memory(p);
+    return out;
+  }
+
+  // An existing series: its datasets, row shape and number of rows.
+  Series open_series(hid_t parent, const std::string& name, const std::string& full,
+                     hid_t mem_type) const {
+    Series s;
+    s.name = full;
+    s.mem_type = mem_type;
+    s.group = Hid(check(H5Gopen2(parent, name.c_str(), H5P_DEFAULT), "cannot open group " + full),
+                  H5Gclose);
+    s.step = Hid(check(H5Dopen2(s.group.get(), "step", H5P_DEFAULT), "cannot open " + full + "/step"),
+                 H5Dclose);
+    s.time = Hid(check(H5Dopen2(s.group.get(), "time", H5P_DEFAULT), "cannot open " + full + "/time"),
+                 H5Dclose);
+    s.value = Hid(check(H5Dopen2(s.group.get(), "value", H5P_DEFAULT), "cannot open " + full + "/value"),
+                  H5Dclose);
+    Hid space(check(H5Dget_space(s.value.get()), full + "/value: dataspace"), H5Sclose);
+    const int rank = check(H5Sget_simple_extent_ndims(space.get()), full + "/value: rank");
+    std::vector<hsize_t> dims(static_cast<std::size_t>(std::max(rank, 1)), 0);
+    check(H5Sget_simple_extent_dims(space.get(), dims.data(), nullptr), full + "/value: extent");
+    s.count = dims[0];
+    s.row_dims.assign(dims.begin() + 1, dims.end());
+    return s;
+  }
+
+  // Cuts a series back to `rows` rows (it must have at least that many).
+  void truncate(Series& s, hsize_t rows) const {
+    if (s.count < rows)
+      throw std::runtime_error(path + ": cannot continue this file: " + s.name + " has " +
+                               std::to_string(s.count) + " rows, the checkpoint expects " +
+                               std::to_string(rows));
+    const auto cut = [&](hid_t ds, const std::vector<hsize_t>& row, const std::string& what) {
+      std::vector<hsize_t> dims(row.size() + 1);
+      dims[0] = rows;
+      std::copy(row.begin(), row.end(), dims.begin() + 1);
+      check(H5Dset_extent(ds, dims.data()), "cannot shrink " + what);
+    };
+    cut(s.step.get(), {}, s.name + "/step");
+    cut(s.time.get(), {}, s.name + "/time");
+    cut(s.value.get(), s.row_dims, s.name + "/value");
+    s.count = rows;
+  }
+
+  static herr_t collect_series(hid_t, const char* name, const H5L_info_t*, void* out) {
+    const std::string n = name;
+    const std::string tail = "/value";
+    if (n.size() > tail.size() && n.compare(n.size() - tail.size(), tail.size(), tail) == 0 &&
+        n.rfind("summary/", 0) != 0)
+      static_cast<std::vector<std::string>*>(out)->push_back(n.substr(0, n.size() - tail.size()));
+    return 0;
+  }
+
+  void reopen(const Scene& scene, std::int64_t keep_frames,
+              const std::vector<std::pair<std::string, std::int64_t>>& rows) {
+    const hid_t root = file.get();
+    Hid params = open_group(root, "parameters", "/parameters");
+    std::string overrides;
+    for (const auto& [key, value] : scene.overrides) {
+      if (!overrides.empty()) overrides += '\n';
+      overrides += key + "=" + value;
+    }
+    if (read_string(params.get(), "scene", "/parameters/scene") != scene.text ||
+        read_string(params.get(), "overrides", "/parameters/overrides") != overrides)
+      throw std::runtime_error(path + ": cannot continue this file: its /parameters/scene or "
+                               "/parameters/overrides is not the checkpoint's run (give another --output)");
+    particles_group = open_group(root, "particles", "/particles");
+    particles_group = open_group(particles_group.get(), "all", "/particles/all");
+    const hid_t all = particles_group.get();
+    Hid box = open_group(all, "box", "/particles/all/box");
+    edges = open_series(box.get(), "edges", "/particles/all/box/edges", H5T_NATIVE_DOUBLE);
+    offset = open_series(box.get(), "offset", "/particles/all/box/offset", H5T_NATIVE_DOUBLE);
+    position = open_series(all, "position", "/particles/all/position", H5T_NATIVE_DOUBLE);
+    velocity = open_series(all, "velocity", "/particles/all/velocity", H5T_NATIVE_DOUBLE);
+    angular_velocity = open_series(all, "angular_velocity", "/particles/all/angular_velocity",
+                                   H5T_NATIVE_DOUBLE);
+    id = open_series(all, "id", "/particles/all/id", H5T_NATIVE_INT32);
+    if (position.row_dims.size() != 2 || position.row_dims[0] != n)
+      throw std::runtime_error(path + ": cannot continue this file: it does not hold " +
+                               std::to_string(n) + " disks");
+    for (Series* s : {&edges, &offset, &position, &velocity, &angular_velocity, &id})
+      truncate(*s, static_cast<hsize_t>(keep_frames));
+    frames = keep_frames;
+    static_written = check(H5Lexists(all, "species", H5P_DEFAULT), "cannot look up species") > 0;
+
+    observables_group = open_group(root, "observables", "/observables");
+    std::vector<std::string> names;
+    check(H5Lvisit(observables_group.get(), H5_INDEX_NAME, H5_ITER_NATIVE, collect_series, &names),
+          "cannot list /observables");
+    for (const std::string& name : names) {
+      Observable obs;
+      obs.series = open_series(observables_group.get(), name, "/observables/" + name, H5T_NATIVE_DOUBLE);
+      obs.is_vector = !obs.series.row_dims.empty();
+      obs.length = obs.is_vector ? obs.series.row_dims[0] : 1;
+      std::int64_t keep = 0;
+      for (const auto& [n2, r] : rows)
+        if (n2 == name) keep = r;
+      truncate(obs.series, static_cast<hsize_t>(keep));
+      observables.emplace(name, std::move(obs));
+    }
+    for (const auto& [name, r] : rows)
+      if (r > 0 && observables.find(name) == observables.end())
+        throw std::runtime_error(path + ": cannot continue this file: it has no /observables/" + name);
+    if (check(H5Lexists(observables_group.get(), "summary", H5P_DEFAULT), "cannot look up summary") > 0)
+      summary_group = open_group(observables_group.get(), "summary", "/observables/summary");
+  }
+
   // Closes every object, then the file (objects first, so nothing keeps the file open).
   void close() noexcept {
     observables.clear();
@@ -608,6 +732,40 @@ H5mdWriter::H5mdWriter(const std::string& path, const Scene& scene, std::size_t 
     w.close();
     throw;
   }
+}
+
+H5mdWriter::H5mdWriter(const std::string& path, Append, const Scene& scene, std::size_t n,
+                       std::int64_t frames,
+                       const std::vector<std::pair<std::string, std::int64_t>>& rows)
+    : impl_(std::make_unique<Impl>()) {
+  ErrorSilencer silence;
+  Impl& w = *impl_;
+  w.path = path;
+  w.n = n;
+  if (n == 0) throw std::runtime_error(path + ": an H5MD file needs at least one disk");
+  w.buf2.resize(2 * n);
+  w.ids.resize(n);
+  for (std::size_t i = 0; i < n; ++i) w.ids[i] = static_cast<std::int32_t>(i);
+  Hid fapl = w.plist(H5P_FILE_ACCESS, "file access");
+  w.check(H5Pset_libver_bounds(fapl.get(), H5F_LIBVER_EARLIEST, H5F_LIBVER_V18),
+          "file format bounds");
+  const hid_t file = H5Fopen(path.c_str(), H5F_ACC_RDWR, fapl.get());
+  if (file < 0) w.fail("cannot open the H5MD file to continue it");
+  w.file = Hid(file, H5Fclose);
+  try {
+    w.reopen(scene, frames, rows);
+    w.check(H5Fflush(w.file.get(), H5F_SCOPE_LOCAL), "cannot flush the file");
+  } catch (...) {
+    w.close();
+    throw;
+  }
+}
+
+std::vector<std::pair<std::string, std::int64_t>> H5mdWriter::observable_rows() const {
+  std::vector<std::pair<std::string, std::int64_t>> out;
+  for (const auto& [name, obs] : impl_->observables)
+    out.emplace_back(name, static_cast<std::int64_t>(obs.series.count + obs.steps.size()));
+  return out;
 }
 
 H5mdWriter::~H5mdWriter() {

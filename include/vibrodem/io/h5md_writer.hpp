@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "vibrodem/scene.hpp"
@@ -46,6 +47,16 @@ class H5mdWriter {
   // Creates (truncates) the file for n disks (n >= 1).
   H5mdWriter(const std::string& path, const Scene& scene, std::size_t n,
              const H5mdOptions& opt = {});
+  // Reopens the H5MD file of a run to continue it (vibrodem resume, docs/long_runs.md):
+  // checks that /parameters/scene and /parameters/overrides are the scene's and that the
+  // file holds n disks, then cuts every time-dependent element back to `frames` frames and
+  // each observable series to its rows in `rows` (0 rows for a series not listed), so what
+  // was written after the checkpoint is replaced by the resumed run's output. New chunks
+  // keep each dataset's existing filters. Throws std::runtime_error naming the file and
+  // the mismatch.
+  struct Append {};
+  H5mdWriter(const std::string& path, Append, const Scene& scene, std::size_t n,
+             std::int64_t frames, const std::vector<std::pair<std::string, std::int64_t>>& rows);
   ~H5mdWriter();  // writes what is buffered and closes; never throws
 
   H5mdWriter(const H5mdWriter&) = delete;
@@ -72,6 +83,8 @@ class H5mdWriter {
   void flush();
 
   std::int64_t frames_written() const;
+  // Rows of every observable series so far, buffered samples included (for checkpoints).
+  std::vector<std::pair<std::string, std::int64_t>> observable_rows() const;
   const std::string& path() const;
 
  private:

@@ -11,6 +11,7 @@
 namespace vibrodem {
 
 class H5mdWriter;
+struct StateRecord;  // io/checkpoint.hpp
 
 enum class OrderClass : std::uint8_t { kDisordered = 0, kHexagonal = 1, kSquare = 2 };
 
@@ -48,6 +49,9 @@ class OrderObserver {
   double square_fraction() const noexcept { return mean(square_sum_); }
   double disordered_fraction() const noexcept { return mean(disordered_sum_); }
   const LocalOrder& last() const noexcept { return order_; }
+  // Checkpoint: every accumulator under keys prefix + "..." (src/observers/observer_state.cpp).
+  void save_state(StateRecord& r, const std::string& prefix) const;
+  void load_state(const StateRecord& r, const std::string& prefix);
 
  private:
   double mean(double sum) const noexcept { return count_ > 0 ? sum / static_cast<double>(count_) : 0.0; }

@@ -17,6 +17,7 @@
 namespace vibrodem {
 
 class H5mdWriter;
+struct StateRecord;  // io/checkpoint.hpp
 
 // Use from a time loop:
 //   ObserverSet obs(scene, dt, total_steps);
@@ -61,6 +62,11 @@ class ObserverSet {
   const TemperatureObserver* temperature() const noexcept { return temperature_ ? &*temperature_ : nullptr; }
   const SlipObserver* slip() const noexcept { return slip_ ? &*slip_ : nullptr; }
   const OrderObserver* order() const noexcept { return order_ ? &*order_ : nullptr; }
+
+  // Checkpoint: the schedule position and every enabled observer's accumulators
+  // (src/observers/observer_state.cpp). load_state needs a set built from the same scene.
+  void save_state(StateRecord& r) const;
+  void load_state(const StateRecord& r);
 
  private:
   PhaseSchedule schedule_;

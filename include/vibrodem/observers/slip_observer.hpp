@@ -11,6 +11,7 @@
 namespace vibrodem {
 
 class H5mdWriter;
+struct StateRecord;  // io/checkpoint.hpp
 
 struct SlipParams {
   double surface_depth = 10.0;  // bulk: centre more than this below the free surface [sigma]
@@ -45,6 +46,9 @@ class SlipObserver {
   // Free-surface height and bulk count of the reference (the last phase-0 sample).
   double reference_surface() const noexcept { return surface_; }
   std::size_t reference_bulk() const noexcept { return bulk_.size(); }
+  // Checkpoint: every accumulator under keys prefix + "..." (src/observers/observer_state.cpp).
+  void save_state(StateRecord& r, const std::string& prefix) const;
+  void load_state(const StateRecord& r, const std::string& prefix);
 
  private:
   void take_reference(const Snapshot& s, std::int64_t cycle);

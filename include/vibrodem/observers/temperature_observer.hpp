@@ -9,6 +9,7 @@
 namespace vibrodem {
 
 class H5mdWriter;
+struct StateRecord;  // io/checkpoint.hpp
 
 // T_g = (1/N) sum_i (1/2) m_i |v_i - v_cm|^2 with the mass-weighted centre-of-mass
 // velocity v_cm = sum_i m_i v_i / sum_i m_i (SPEC.md: (m/N) <sum_i 1/2 |v_i - v_cm|^2>,
@@ -29,6 +30,9 @@ class TemperatureObserver {
   double t_g_star() const noexcept { return t_g() / scale_; }
   // T_g of one snapshot.
   static double instantaneous(const Snapshot& s) noexcept;
+  // Checkpoint: every accumulator under keys prefix + "..." (src/observers/observer_state.cpp).
+  void save_state(StateRecord& r, const std::string& prefix) const;
+  void load_state(const StateRecord& r, const std::string& prefix);
 
  private:
   double g_ = 1.0, scale_ = 1.0;

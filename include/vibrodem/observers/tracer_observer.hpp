@@ -10,6 +10,7 @@
 namespace vibrodem {
 
 class H5mdWriter;
+struct StateRecord;  // io/checkpoint.hpp
 
 // Tracers are the disks flagged kTracer in the first snapshot sampled (chosen at init).
 //   Convection (SPEC.md): at phase 0 of each cycle j, s_j^2 = (1/N_t) sum_i (z_j^i - <z_j>)^2;
@@ -39,6 +40,9 @@ class TracerObserver {
   bool bouncing() const noexcept { return has_bouncing() && s_b() > sigma_ / 30.0; }
   // s(k), k = 0 .. N_k - 1 (empty before the first complete cycle).
   std::vector<double> profile() const;
+  // Checkpoint: every accumulator under keys prefix + "..." (src/observers/observer_state.cpp).
+  void save_state(StateRecord& r, const std::string& prefix) const;
+  void load_state(const StateRecord& r, const std::string& prefix);
 
  private:
   int phases_;

@@ -1,0 +1,144 @@
+// Full time steps of the shaken bed of SPEC.md (Lx = 20, Lz = 100, Gamma = 2, omega = 1, paper
+// contact values, dt = t_c/50), averaged over the drive cycle.
+//
+// The cost of a step changes strongly over a period (impact vs free flight), so every timed
+// figure here covers the whole cycle:
+//   BM_StepPhases  (headline) kPhases windows of 1/kWindowDivisor period each, restarted from
+//                  states kept at phases evenly spread over one warmed-up period: 1/8 of the
+//                  steps of a period, every phase weighted equally.
+//   BM_StepPeriod  one continuous period from the first kept state (the check on the above).
+//   BM_PhaseProfile the windows of BM_StepPhases timed one by one (cost against phase).
+// The tangential springs restart at zero in each window (a kept state carries positions,
+// velocities and spins only); they rebuild within a contact time.
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+#include <cstdio>
+#include <string>
+
+#include "beds.hpp"
+
+namespace vibrodem::bench {
+namespace {
+
+// Advances sims[w] by k steps in iteration w; per_window (if given) gets each window's
+// ns per particle-step.
+void run_windows(benchmark::State& state, std::vector<std::unique_ptr<Simulation>>& sims,
+                 std::int64_t k, double n, std::vector<double>* per_window) {
+  StepTally t;
+  t.n = n;
+  std::size_t w = 0;
+  for (auto _ : state) {
+    Simulation& sim = *sims[w % sims.size()];
+    const std::int64_t r0 = sim.rebuilds();
+    const double t0 = per_window ? now_seconds() : 0.0;
+    try {
+      sim.advance(k);
+    } catch (const SimulationError& e) {
+      state.SkipWithError(e.what());
+      break;
+    }
+    if (per_window) per_window->push_back((now_seconds() - t0) * 1e9 / (n * static_cast<double>(k)));
+    t.rebuilds += static_cast<double>(sim.rebuilds() - r0);
+    t.steps += static_cast<double>(k);
+    ++w;
+  }
+  for (std::size_t s = 0; s < std::min(w, sims.size()); ++s) t.sample(*sims[s]);
+  set_step_counters(state, t);
+}
+
+void BM_StepPhases(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  const int threads = static_cast<int>(state.range(1));
+  const DrivenBed& bed = driven_bed(n, static_cast<Init>(state.range(2)));
+  auto sims = phase_sims(bed, threads);
+  run_windows(state, sims, window_steps(bed.derived), n, nullptr);
+}
+
+void BM_PhaseProfile(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  const int threads = static_cast<int>(state.range(1));
+  const DrivenBed& bed = driven_bed(n, static_cast<Init>(state.range(2)));
+  auto sims = phase_sims(bed, threads);
+  std::vector<double> ns;
+  run_windows(state, sims, window_steps(bed.derived), n, &ns);
+  // t_PP: ns per particle-step in the window starting at phase PP/kPhases of the period after the
+  // ramp (phase 0 = drive phase pi: the plate at mid-stroke moving down); c_PP: contacts per
+  // disk at its start.
+  char name[32];
+  for (std::size_t k = 0; k < ns.size() && k < bed.phases.size(); ++k) {
+    std::snprintf(name, sizeof name, "t_%02zu", k);
+    state.counters[name] = ns[k];
+    std::snprintf(name, sizeof name, "c_%02zu", k);
+    state.counters[name] = bed.phases[k].contacts_per_disk;
+  }
+}
+
+void BM_StepPeriod(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  const int threads = static_cast<int>(state.range(1));
+  const DrivenBed& bed = driven_bed(n, static_cast<Init>(state.range(2)));
+  const PhaseState& p = bed.phases.front();
+  Simulation sim(scene_at_phase(bed.scene, p.phi), p.disks, threads);
+  const double spp = bed.derived.steps_per_period;
+  StepTally t;
+  t.n = n;
+  std::int64_t w = 0;
+  const std::int64_t r0 = sim.rebuilds();
+  for (auto _ : state) {
+    // kPhases slices whose ends fall on whole steps of one period.
+    const std::int64_t target = std::llround(spp * static_cast<double>(w + 1) / kPhases);
+    try {
+      sim.advance(target - sim.step_count());
+    } catch (const SimulationError& e) {
+      state.SkipWithError(e.what());
+      break;
+    }
+    state.PauseTiming();
+    t.sample(sim);
+    state.ResumeTiming();
+    ++w;
+  }
+  t.steps = static_cast<double>(sim.step_count());
+  t.rebuilds = static_cast<double>(sim.rebuilds() - r0);
+  set_step_counters(state, t);
+}
+
+void step_args(benchmark::internal::Benchmark* b) {
+  b->ArgNames({"N", "threads", "init"});  // init: 0 = crystal-a, 1 = random
+  for (int init : {0, 1})
+    for (int threads : {1, 2})
+      for (int n : {200, 400, 800, 1200, 1600}) b->Args({n, threads, init});
+}
+
+}  // namespace
+
+BENCHMARK(BM_StepPhases)
+    ->Apply(step_args)
+    ->Iterations(kPhases)
+    ->UseRealTime()
+    ->MeasureProcessCPUTime()
+    ->Unit(benchmark::kMillisecond)
+    ->Apply(add_min_max);
+
+BENCHMARK(BM_PhaseProfile)
+    ->ArgNames({"N", "threads", "init"})
+    ->Args({800, 1, 0})
+    ->Args({1600, 1, 0})
+    ->Iterations(kPhases)
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond)
+    ->Apply(add_min_max);
+
+// A whole period is 8x the work of BM_StepPhases: one repetition, a subset of the rows.
+BENCHMARK(BM_StepPeriod)
+    ->ArgNames({"N", "threads", "init"})
+    ->ArgsProduct({{400, 800, 1600}, {1, 2}, {0}})
+    ->Args({1600, 1, 1})
+    ->Iterations(kPhases)
+    ->Repetitions(1)
+    ->UseRealTime()
+    ->MeasureProcessCPUTime()
+    ->Unit(benchmark::kMillisecond);
+
+}  // namespace vibrodem::bench

@@ -1,0 +1,58 @@
+#!/usr/bin/env bash
+# `mpirun -np 2 vibrodem sweep`: a 4-point grid with one point that fails at run time, spread over
+# MPI ranks; the table lists all four, the failure recorded; a rerun runs only the unfinished point
+# and a point interrupted mid-run resumes from its checkpoint. SKIPs (exit 0) without MPI.
+#   bash test_mpi_sweep.sh VIBRODEM_BINARY SOURCE_DIR
+set -u
+bin=${1:?usage: test_mpi_sweep.sh VIBRODEM_BINARY SOURCE_DIR}
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+fail() { echo "test_mpi_sweep.sh: FAIL: $*" >&2; exit 1; }
+
+if ! "$bin" features | grep -q '"mpi": true'; then
+  echo "test_mpi_sweep.sh: SKIP: $bin was built without MPI (configure with -DVIBRODEM_MPI=ON)"
+  exit 0
+fi
+command -v mpirun >/dev/null || { echo "test_mpi_sweep.sh: SKIP: no mpirun"; exit 0; }
+mpi=(mpirun --allow-run-as-root --oversubscribe -np 2)
+
+cat > "$work/base.toml" <<'TOML'
+[particles]
+count = 50
+[drive]
+gamma = 2.0
+[time]
+periods = 0.05
+steps_per_contact = 10
+TOML
+cat > "$work/sweep.toml" <<'TOML'
+base = "base.toml"
+output = "out"
+[grid]
+"drive.gamma" = [1.0, 2.0]
+"safety.max_overlap" = [0.1, 1e-7]
+TOML
+cd "$work"
+"${mpi[@]}" "$bin" sweep sweep.toml --quiet > run1.txt 2>&1
+rc=$?
+[[ $rc -eq 4 ]] || fail "sweep with failing points exited $rc, expected 4: $(cat run1.txt)"
+[[ -f out/results.csv ]] || fail "no results.csv"
+rows=$(tail -n +2 out/results.csv | wc -l)
+[[ $rows -eq 4 ]] || fail "results.csv has $rows rows, expected 4"
+ok=$(grep -c ',ok,' out/results.csv)
+failed=$(grep -c ',failed,' out/results.csv)
+[[ $ok -eq 2 && $failed -eq 2 ]] || fail "expected 2 ok and 2 failed rows: $(cat out/results.csv)"
+grep -q "max_overlap" out/*1e-07*/error.txt || grep -q "overlap" out/*/error.txt || fail "failure not recorded in error.txt"
+grep -q '"mpi_rank": 1' out/*/status.json || fail "points did not run on rank 1"
+
+# A rerun runs only the unfinished (failed) points.
+"${mpi[@]}" "$bin" sweep sweep.toml > run2.txt 2>&1
+grep -q "2 finished, 2 to run" run2.txt || fail "rerun did not skip finished points: $(cat run2.txt)"
+
+# An unfinished point with a checkpoint is resumed, not restarted.
+point=out/gamma2.0_max-overlap0.1
+rm "$point/summary.json"
+"${mpi[@]}" "$bin" sweep sweep.toml > run3.txt 2>&1
+grep -q '"resumed": true' "$point/status.json" || fail "the point was not resumed from its checkpoint"
+grep -q ',ok,' <(grep "$(basename "$point")" out/results.csv) || fail "resumed point not ok in the table"
+echo "test_mpi_sweep.sh: ok"

@@ -1,0 +1,363 @@
+#!/usr/bin/env python3
+"""Markdown report (and a plot) from a vibrodem_bench JSON file.
+
+    bench_report.py bench.json [--machine machine.txt] [--out report.md] [--plot ns.png]
+
+Reads Google Benchmark JSON with aggregates (median, min, max, ... over repetitions, as
+tools/run_bench.sh writes it) or plain repetitions (aggregated here). Tables:
+headline ns per particle-step (BM_StepPhases) by N x threads x initial state against the
+LAMMPS figures of PERF_NOTES.md, the whole-period check (BM_StepPeriod), the cost over the
+drive cycle (BM_PhaseProfile), the leave-out rows, replicas, neighbour list, history, memory.
+"""
+import argparse
+import json
+import re
+import statistics
+import sys
+from collections import defaultdict
+
+# PERF_NOTES.md, ns per particle-step on the shaken bed (crystal-A, Gamma = 2, dt = t_c/50).
+LAMMPS = {1: {200: 44, 400: 52, 800: 55, 1600: 64}, 2: {200: 173, 400: 124, 800: 89, 1600: 82}}
+COMPACT = {1: {200: "6.5–9.4", 400: "6.7–8.9", 800: "8.9–13", 1600: "9.8–15"},
+           2: {200: "25–32", 400: "14–21", 800: "10–13", 1600: "8.3–12"}}
+INIT = {0: "crystal-a", 1: "random"}
+STATS = ("median", "min", "max", "mean", "stddev", "cv")
+
+
+def parse_name(run_name):
+    parts = run_name.split("/")
+    params = {}
+    for p in parts[1:]:
+        m = re.fullmatch(r"([A-Za-z_]+):(-?\d+)", p)
+        if m and m.group(1) not in ("iterations", "repeats", "threads_gb"):
+            params[m.group(1)] = int(m.group(2))
+    return parts[0], params
+
+
+class Row:
+    """One benchmark (all its repetitions): stat(metric, 'median'|'min'|...)."""
+
+    def __init__(self, run_name):
+        self.run_name = run_name
+        self.family, self.params = parse_name(run_name)
+        self.aggregates = {}   # aggregate name -> entry
+        self.iterations = []   # plain repetitions
+        self.unit = "ns"
+
+    def metric_values(self, entry, metric):
+        if metric in ("real_time", "cpu_time"):
+            scale = {"ns": 1e-9, "us": 1e-6, "ms": 1e-3, "s": 1.0}[entry.get("time_unit", "ns")]
+            return entry[metric] * scale  # seconds
+        return entry.get(metric)
+
+    def stat(self, metric, which="median"):
+        if which in self.aggregates:
+            return self.metric_values(self.aggregates[which], metric)
+        values = [self.metric_values(e, metric) for e in self.iterations]
+        values = [v for v in values if v is not None]
+        if not values:
+            return None
+        if which == "median":
+            return statistics.median(values)
+        if which == "min":
+            return min(values)
+        if which == "max":
+            return max(values)
+        if which == "mean":
+            return statistics.fmean(values)
+        return None
+
+    def repetitions(self):
+        if self.iterations:
+            return len(self.iterations)
+        e = self.aggregates.get("median") or next(iter(self.aggregates.values()), {})
+        return e.get("repetitions", 1)
+
+
+def load(path):
+    with open(path) as f:
+        data = json.load(f)
+    rows = {}
+    for b in data.get("benchmarks", []):
+        name = b.get("run_name", b["name"])
+        row = rows.setdefault(name, Row(name))
+        if b.get("error_occurred"):
+            row.error = b.get("error_message", "error")
+            continue
+        if b.get("run_type") == "aggregate":
+            row.aggregates[b["aggregate_name"]] = b
+        else:
+            row.iterations.append(b)
+    return data.get("context", {}), rows
+
+
+def find(rows, family, **params):
+    for r in rows.values():
+        if r.family == family and all(r.params.get(k) == v for k, v in params.items()):
+            return r
+    return None
+
+
+def fmt(v, digits=3):
+    if v is None:
+        return "–"
+    if v == 0:
+        return "0"
+    a = abs(v)
+    if a >= 100:
+        return f"{v:.0f}"
+    if a >= 10:
+        return f"{v:.1f}"
+    return f"{v:.{digits - 1}f}" if a >= 1 else f"{v:.{digits}g}"
+
+
+def rng(row, metric):
+    lo, hi = row.stat(metric, "min"), row.stat(metric, "max")
+    if lo is None or hi is None:
+        return "–"
+    return f"{fmt(lo)}–{fmt(hi)}"
+
+
+def ratio(a, b):
+    return a / b if a and b else None
+
+
+def cpu_ns(row, n):
+    """ns per particle-step from the process CPU time (1-thread rows: time not descheduled)."""
+    cpu = row.stat("cpu_time")
+    steps = row.stat("steps_per_second")
+    real = row.stat("real_time")
+    if not (cpu and steps and real):
+        return None
+    total_steps = steps * real  # per iteration
+    return cpu / (total_steps * n) * 1e9
+
+
+def report(context, rows, machine_text):
+    out = []
+    w = out.append
+    w("# vibrodem benchmark report\n")
+    if machine_text:
+        w("```")
+        w(machine_text.strip())
+        w("```\n")
+    w(f"Google Benchmark context: {context.get('num_cpus', '?')} CPUs at "
+      f"{context.get('mhz_per_cpu', '?')} MHz, load average at start "
+      f"{', '.join(f'{x:.1f}' for x in context.get('load_avg', []))}; "
+      f"library build type {context.get('library_build_type', '?')}.\n")
+    w("All times are wall-clock (UseRealTime); medians with min–max over the repetitions. The "
+      "machine is shared, so 2-thread rows in particular carry large noise; *CPU ns* is the "
+      "same work divided by the process CPU time (for 1 thread: the time the process actually "
+      "ran).\n")
+
+    # Headline.
+    w("## ns per particle-step, averaged over the drive cycle (BM_StepPhases)\n")
+    w("Shaken bed of SPEC.md (Lx = 20, Lz = 100, Gamma = 2, omega = 1, paper contacts, "
+      "dt = t_c/50). Each repetition: 32 windows of 1/256 period, restarted from states kept at "
+      "32 phases evenly spread over one warmed-up period (1/8 of a period's steps, every "
+      "phase weighted equally). LAMMPS and compact-kernel figures: PERF_NOTES.md (crystal-A).\n")
+    w("| N | threads | init | ns/particle-step (median) | min–max | CPU ns | × LAMMPS time | LAMMPS | "
+      "compact kernel | 2-thread speed-up | contacts/disk | pairs/disk | bytes/disk | reps |")
+    w("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+    headline = defaultdict(dict)
+    for init in (0, 1):
+        for threads in (1, 2):
+            for n in (200, 400, 800, 1200, 1600):
+                r = find(rows, "BM_StepPhases", N=n, threads=threads, init=init)
+                if r is None:
+                    continue
+                if getattr(r, "error", None):
+                    w(f"| {n} | {threads} | {INIT[init]} | error: {r.error} |" + " |" * 10)
+                    continue
+                ns = r.stat("ns_per_particle_step")
+                headline[(init, threads)][n] = r
+                lam = LAMMPS[threads].get(n)
+                one = find(rows, "BM_StepPhases", N=n, threads=1, init=init)
+                speedup = ""
+                if threads == 2 and one is not None:
+                    speedup = fmt(ratio(one.stat("ns_per_particle_step"), ns)) + "×"
+                w(f"| {n} | {threads} | {INIT[init]} | **{fmt(ns)}** | {rng(r, 'ns_per_particle_step')} | "
+                  f"{fmt(cpu_ns(r, n))} | {fmt(ratio(ns, lam))} | {lam or '–'} | "
+                  f"{COMPACT[threads].get(n, '–')} | {speedup} | "
+                  f"{fmt(r.stat('contacts_per_disk'))} | {fmt(r.stat('pairs_per_disk'))} | "
+                  f"{fmt(r.stat('bytes_per_disk'))} | {r.repetitions()} |")
+    w("\n*× LAMMPS time* < 1 means faster than LAMMPS. *contacts/disk* is contact pairs per disk "
+      "(sim.contact_count()/N, mean over the 32 window ends; the coordination number is twice "
+      "it). *pairs/disk*: half-list pairs per disk.\n")
+
+    # Whole period.
+    periods = [r for r in rows.values() if r.family == "BM_StepPeriod" and not getattr(r, "error", None)]
+    if periods:
+        w("## Check: one continuous period (BM_StepPeriod) against the phase windows\n")
+        w("| N | threads | init | ns/particle-step, whole period | windows (BM_StepPhases) | period / windows | "
+          "CPU ns period | CPU ns windows | CPU ratio | steps between rebuilds | contacts/disk | reps |")
+        w("|---|---|---|---|---|---|---|---|---|---|---|---|")
+        for r in sorted(periods, key=lambda r: (r.params.get("init"), r.params.get("threads"), r.params.get("N"))):
+            p = r.params
+            ph = find(rows, "BM_StepPhases", N=p["N"], threads=p["threads"], init=p["init"])
+            a = r.stat("ns_per_particle_step")
+            b = ph.stat("ns_per_particle_step") if ph else None
+            ca, cb = cpu_ns(r, p["N"]), (cpu_ns(ph, p["N"]) if ph else None)
+            w(f"| {p['N']} | {p['threads']} | {INIT[p['init']]} | {fmt(a)} | {fmt(b)} | {fmt(ratio(a, b))} | "
+              f"{fmt(ca)} | {fmt(cb)} | {fmt(ratio(ca, cb))} | "
+              f"{fmt(r.stat('steps_between_rebuilds'))} | {fmt(r.stat('contacts_per_disk'))} | {r.repetitions()} |")
+        w("\nThe windows are short (552 steps) and start from a fresh list, so their "
+          "steps-between-rebuilds is not meaningful; the whole period gives it.\n")
+
+    # Phase profile.
+    profiles = [r for r in rows.values() if r.family == "BM_PhaseProfile" and not getattr(r, "error", None)]
+    if profiles:
+        w("## Cost over the drive cycle (BM_PhaseProfile, 1 thread, crystal-a)\n")
+        w("Window k starts k/32 of a period after drive phase pi (plate at mid-stroke, moving down). "
+          "t: ns per particle-step in the window (median over repetitions); c: contact pairs per "
+          "disk at its start (warm-up).\n")
+        header = "| k |" + "".join(f" t N={r.params['N']} | c N={r.params['N']} |" for r in profiles)
+        w(header)
+        w("|---|" + "---|---|" * len(profiles))
+        for k in range(32):
+            cells = []
+            for r in profiles:
+                cells.append(fmt(r.stat(f"t_{k:02d}")))
+                cells.append(fmt(r.stat(f"c_{k:02d}")))
+            if all(c == "–" for c in cells):
+                continue
+            w(f"| {k} | " + " | ".join(cells) + " |")
+        w("")
+
+    # Leave-outs.
+    w("## Leave-out rows (1 thread, crystal-a; ratio to the full step of the same N)\n")
+    w("| variant | N | ns/particle-step (median) | min–max | full step | ratio | contacts/disk |")
+    w("|---|---|---|---|---|---|---|")
+    for fam, label in (("BM_Frictionless", "frictionless (mu = 0: no history, no spin)"),
+                       ("BM_StaticBox", "static box, bed at rest (force-loop proxy)")):
+        for n in (800, 1600):
+            r = find(rows, fam, N=n)
+            if r is None or getattr(r, "error", None):
+                continue
+            base = find(rows, "BM_StepPhases", N=n, threads=1, init=0)
+            a = r.stat("ns_per_particle_step")
+            b = base.stat("ns_per_particle_step") if base else None
+            w(f"| {label} | {n} | {fmt(a)} | {rng(r, 'ns_per_particle_step')} | {fmt(b)} | {fmt(ratio(a, b))} | "
+              f"{fmt(r.stat('contacts_per_disk'))} |")
+    for n in (800, 1600):
+        off, on = find(rows, "BM_Observers", N=n, on=0), find(rows, "BM_Observers", N=n, on=1)
+        if off and on:
+            a, b = on.stat("ns_per_particle_step"), off.stat("ns_per_particle_step")
+            w(f"| observers all on vs off (run_scene, 1/4 period) | {n} | {fmt(a)} | "
+              f"{rng(on, 'ns_per_particle_step')} | {fmt(b)} (off, {rng(off, 'ns_per_particle_step')}) | "
+              f"{fmt(ratio(a, b))} | – |")
+    w("")
+
+    # Replicas.
+    reps = [(n, find(rows, "BM_Replicas", N=n, replicas=1), find(rows, "BM_Replicas", N=n, replicas=2))
+            for n in (800, 1600)]
+    if any(a and b for _, a, b in reps):
+        w("## Two independent replicas on the two cores (BM_Replicas)\n")
+        w("| N | 1 replica: Mparticle-steps/s | 2 replicas: Mparticle-steps/s | throughput ratio | "
+          "2-thread single bed (BM_StepPhases), same ratio |")
+        w("|---|---|---|---|---|")
+        for n, a, b in reps:
+            if not (a and b):
+                continue
+            ta, tb = a.stat("particle_steps_per_second"), b.stat("particle_steps_per_second")
+            one = find(rows, "BM_StepPhases", N=n, threads=1, init=0)
+            two = find(rows, "BM_StepPhases", N=n, threads=2, init=0)
+            st = ratio(one.stat("ns_per_particle_step"), two.stat("ns_per_particle_step")) if one and two else None
+            w(f"| {n} | {fmt(ta / 1e6)} ({fmt(a.stat('particle_steps_per_second', 'min') / 1e6)}–"
+              f"{fmt(a.stat('particle_steps_per_second', 'max') / 1e6)}) | {fmt(tb / 1e6)} "
+              f"({fmt(b.stat('particle_steps_per_second', 'min') / 1e6)}–"
+              f"{fmt(b.stat('particle_steps_per_second', 'max') / 1e6)}) | {fmt(ratio(tb, ta))}× | "
+              f"{fmt(st)}× |")
+        w("")
+
+    # Neighbour list and history.
+    w("## Neighbour list and contact history (packed bed at rest)\n")
+    w("| benchmark | N | time (median) | min–max | ns per disk or key | amortised ns/particle-step |")
+    w("|---|---|---|---|---|---|")
+    for fam in ("BM_NeighborBuild", "BM_Rebuild", "BM_HistoryInsert", "BM_HistoryFind"):
+        for r in sorted((r for r in rows.values() if r.family == fam), key=lambda r: sorted(r.params.items())):
+            if getattr(r, "error", None):
+                continue
+            n = r.params["N"]
+            t = r.stat("real_time")
+            lo, hi = r.stat("real_time", "min"), r.stat("real_time", "max")
+            per = r.stat("ns_per_disk") if r.stat("ns_per_disk") is not None else r.stat("ns_per_key")
+            amort = "–"
+            if fam == "BM_Rebuild":
+                period = find(rows, "BM_StepPeriod", N=n, threads=1, init=0)
+                between = period.stat("steps_between_rebuilds") if period else None
+                if between:
+                    amort = fmt(t * 1e9 / (between * n)) + f" (every {fmt(between)} steps)"
+            extra = ", ".join(f"{k}={v}" for k, v in r.params.items() if k != "N")
+            w(f"| {fam}{' (' + extra + ')' if extra else ''} | {n} | {fmt(t * 1e6)} µs | "
+              f"{fmt(lo * 1e6) if lo else '–'}–{fmt(hi * 1e6) if hi else '–'} µs | {fmt(per)} | {amort} |")
+    w("")
+
+    # Memory.
+    w("## Memory per disk (Simulation::bytes()/N)\n")
+    w("| N | " + " | ".join(f"{INIT[i]}, {t} thr" for i in (0, 1) for t in (1, 2) if headline.get((i, t))) + " |")
+    cols = [(i, t) for i in (0, 1) for t in (1, 2) if headline.get((i, t))]
+    w("|---|" + "---|" * len(cols))
+    for n in (200, 400, 800, 1200, 1600):
+        cells = []
+        for c in cols:
+            r = headline[c].get(n)
+            cells.append(fmt(r.stat("bytes_per_disk")) if r else "–")
+        w(f"| {n} | " + " | ".join(cells) + " |")
+    w("")
+    return "\n".join(out) + "\n", headline
+
+
+def plot(headline, path):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    colors = {1: "tab:blue", 2: "tab:orange"}
+    for (init, threads), by_n in sorted(headline.items()):
+        ns = sorted(by_n)
+        med = [by_n[n].stat("ns_per_particle_step") for n in ns]
+        lo = [m - by_n[n].stat("ns_per_particle_step", "min") for n, m in zip(ns, med)]
+        hi = [by_n[n].stat("ns_per_particle_step", "max") - m for n, m in zip(ns, med)]
+        ax.errorbar(ns, med, yerr=[lo, hi], color=colors[threads], capsize=3, marker="o",
+                    linestyle="-" if init == 0 else "--", label=f"vibrodem {threads} thread(s), {INIT[init]}")
+    for threads, ref in LAMMPS.items():
+        ax.plot(sorted(ref), [ref[n] for n in sorted(ref)], color=colors[threads], marker="x",
+                linestyle=":", alpha=0.6, label=f"LAMMPS {threads} thread(s)")
+    ax.set_xlabel("N (disks)")
+    ax.set_ylabel("ns per particle-step (median, min–max)")
+    ax.set_yscale("log")
+    ax.set_title("Shaken bed, Gamma = 2, averaged over the drive cycle")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("json")
+    ap.add_argument("--machine", help="machine.txt written by tools/run_bench.sh")
+    ap.add_argument("--out", help="report.md (default: stdout)")
+    ap.add_argument("--plot", help="PNG of ns per particle-step against N")
+    a = ap.parse_args()
+    context, rows = load(a.json)
+    machine = ""
+    if a.machine:
+        try:
+            with open(a.machine) as f:
+                machine = f.read()
+        except OSError as e:
+            print(f"bench_report.py: {e}", file=sys.stderr)
+    text, headline = report(context, rows, machine)
+    if a.out:
+        with open(a.out, "w") as f:
+            f.write(text)
+    else:
+        sys.stdout.write(text)
+    if a.plot and headline:
+        plot(headline, a.plot)
+
+
+if __name__ == "__main__":
+    main()

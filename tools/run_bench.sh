@@ -1,0 +1,53 @@
+#!/usr/bin/env bash
+# Builds the release preset, runs the benchmark suite and writes its report.
+#   tools/run_bench.sh [OUTDIR] [extra vibrodem_bench arguments...]
+# OUTDIR (default build/bench-results/<date>-<time>) receives bench.json (Google Benchmark JSON,
+# aggregates only: mean, median, stddev, cv, min, max over the repetitions), console.txt,
+# machine.txt, report.md and ns_per_particle_step.png.
+# Environment: BENCH_REPETITIONS (default 5); VIBRODEM_BENCH_CACHE (default
+# <build>/bench_cache: warmed-up beds kept between runs, "off" to warm up afresh);
+# BENCH_BUILD_DIR=DIR to skip the build and use an existing release build tree.
+# About 5 minutes on 2 busy vCPUs once the cache is filled; the first run adds the warm-up
+# (1.5 periods per N and initial state) and the random pours: about 6 minutes more.
+set -euo pipefail
+root=$(cd "$(dirname "$0")/.." && pwd)
+out=${1:-$root/build/bench-results/$(date +%Y%m%d-%H%M%S)}
+[[ $# -gt 0 ]] && shift
+mkdir -p "$out"
+out=$(cd "$out" && pwd)
+
+if [[ -n "${BENCH_BUILD_DIR:-}" ]]; then
+  bindir=$(cd "$BENCH_BUILD_DIR" && pwd)
+else
+  bindir=$(bash "$root/tools/build.sh" release)
+fi
+bench=$bindir/bench/vibrodem_bench
+[[ -x "$bench" ]] || { echo "run_bench.sh: $bench not built" >&2; exit 1; }
+
+export VIBRODEM_BENCH_CACHE=${VIBRODEM_BENCH_CACHE:-$bindir/bench_cache}
+[[ "$VIBRODEM_BENCH_CACHE" != off ]] && mkdir -p "$VIBRODEM_BENCH_CACHE"
+
+reps=${BENCH_REPETITIONS:-5}
+cmd=("$bench" --benchmark_repetitions="$reps" --benchmark_report_aggregates_only=true
+     --benchmark_enable_random_interleaving=true
+     --benchmark_out_format=json --benchmark_out="$out/bench.json" "$@")
+{
+  echo "date: $(date -Iseconds)"
+  echo "host: $(hostname)"
+  echo "cpu: $(lscpu | sed -n 's/^Model name: *//p' | head -1)"
+  echo "cores: $(nproc) ($(lscpu | sed -n 's/^Thread(s) per core: *//p') thread(s) per core)"
+  echo "load before: $(cut -d' ' -f1-3 /proc/loadavg)"
+  echo "git: $(git -C "$root" rev-parse --short HEAD 2>/dev/null || echo '?')$(git -C "$root" diff --quiet 2>/dev/null || echo ' (with local changes)')"
+  echo "command: ${cmd[*]}"
+} > "$out/machine.txt"
+cat "$out/machine.txt" >&2
+
+start=$(date +%s)
+"${cmd[@]}" | tee "$out/console.txt"
+echo "load after: $(cut -d' ' -f1-3 /proc/loadavg)" >> "$out/machine.txt"
+echo "suite seconds: $(( $(date +%s) - start ))" >> "$out/machine.txt"
+
+py=$(bash "$root/tools/vibrodem_python.sh")
+"$py" "$root/tools/bench_report.py" "$out/bench.json" --machine "$out/machine.txt" \
+  --out "$out/report.md" --plot "$out/ns_per_particle_step.png"
+echo "run_bench.sh: report in $out/report.md" >&2
