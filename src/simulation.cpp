@@ -154,8 +154,9 @@ void Simulation::split_work() {
 // Pass 1 of the forces: every pair of the half list whose first disk is in the
 // caller's slot range is evaluated once, and its force on each of its two disks
 // (+-(f_n n + f_t t)) and the tangential force f_t are stored for both sides, so
-// that pass 2 only adds. A pair out of contact stores zeros. Only the owner of a pair writes its spring, into
-// the buffer of the next parity, stamped with the tick it is valid for.
+// that pass 2 only adds. A pair out of contact stores zeros. Only the owner of a
+// pair writes its spring, into the buffer of the next parity, stamped with the
+// tick it is valid for.
 template <bool kFriction, bool kCommit>
 void Simulation::pair_forces(std::size_t pa, std::size_t pb, int q, std::uint32_t tick,
                              Fault& fault) noexcept {
@@ -217,8 +218,9 @@ void Simulation::pair_forces(std::size_t pa, std::size_t pb, int q, std::uint32_
 }
 
 // Pass 2: the force and torque on each disk of lo..hi: gravity, its pairs in row
-// order (torque -R_i f_t on both disks of a pair, SPEC.md), then the walls. Each disk's sum has a fixed order whatever
-// the thread split, and only the disk's own thread writes it.
+// order (torque -R_i f_t on both disks of a pair, SPEC.md), then the walls. Each
+// disk's sum has a fixed order whatever the thread split, and only the disk's own
+// thread writes it.
 template <bool kFriction, bool kCommit>
 void Simulation::disk_forces(std::size_t lo, std::size_t hi, double time, Fault& fault) noexcept {
   const BoxState b = drive_.at(time);
