@@ -159,23 +159,12 @@ Json parse_json_file(const fs::path& path) {
   }
 }
 
-Json point_record(const Sweep& sweep, const SweepPoint& p) {
-  Json j;
-  j["name"] = p.name;
-  j["index"] = p.index;
-  j["base"] = sweep.base;
-  Json values = Json::object();
-  for (const auto& [k, v] : p.values) values[k] = v;
-  j["values"] = values;
-  j["overrides"] = p.overrides;
-  return j;
-}
 
 bool finished(const Sweep& sweep, const SweepPoint& p, const fs::path& dir) {
   const Json summary = parse_json_file(dir / "summary.json");
   if (!summary.is_object() || summary.value("completed", false) != true) return false;
   const Json stored = parse_json_file(dir / "point.json");
-  const Json want = point_record(sweep, p);
+  const Json want = sweep_point_record(sweep, p);
   return stored.is_object() && stored.value("base", "") == want["base"] &&
          stored.value("overrides", Json()) == want["overrides"];
 }
@@ -232,6 +221,18 @@ pid_t launch(const std::string& exe, const std::vector<std::string>& args, const
 }
 
 }  // namespace
+
+nlohmann::ordered_json sweep_point_record(const Sweep& sweep, const SweepPoint& p) {
+  Json j;
+  j["name"] = p.name;
+  j["index"] = p.index;
+  j["base"] = sweep.base;
+  Json values = Json::object();
+  for (const auto& [k, v] : p.values) values[k] = v;
+  j["values"] = values;
+  j["overrides"] = p.overrides;
+  return j;
+}
 
 Sweep load_sweep(const std::string& path, const std::string& output_override) {
   toml::table root;
@@ -450,7 +451,7 @@ SweepReport run_sweep(const Sweep& sweep, const SweepOptions& options) {
   fs::create_directories(out);
   {
     Json points = Json::array();
-    for (const SweepPoint& p : sweep.points) points.push_back(point_record(sweep, p));
+    for (const SweepPoint& p : sweep.points) points.push_back(sweep_point_record(sweep, p));
     write_atomically(out / "points.json", points.dump(2) + "\n");
   }
   if (!options.quiet)
@@ -467,7 +468,7 @@ SweepReport run_sweep(const Sweep& sweep, const SweepOptions& options) {
       fs::create_directories(dir);
       for (const char* stale : {"summary.json", "summary.json.tmp", "summary.failed.json", "error.txt"})
         fs::remove(dir / stale);
-      Json record = point_record(sweep, *p);
+      Json record = sweep_point_record(sweep, *p);
       record["command"] = command(*p, dir);
       write_atomically(dir / "point.json", record.dump(2) + "\n");
       const pid_t pid = launch(exe, command(*p, dir), dir / "log.txt");

@@ -7,6 +7,8 @@
 #include <utility>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "vibrodem/scene.hpp"
 
 namespace vibrodem {
@@ -73,6 +75,8 @@ SweepReport run_sweep(const Sweep& sweep, const SweepOptions& options);
 // The pieces run_sweep is made of, for other schedulers (the MPI sweep, src/cli/mpi_sweep.cpp):
 // whether a point is finished (as above), and results.csv from the point directories
 // (sets report.table and report.failed).
+// The point's identity as recorded in its point.json (name, index, base, values, overrides).
+nlohmann::ordered_json sweep_point_record(const Sweep& sweep, const SweepPoint& point);
 bool sweep_point_finished(const Sweep& sweep, const SweepPoint& point);
 void write_sweep_table(const Sweep& sweep, SweepReport& report);
 

@@ -153,14 +153,7 @@ bool run_point(const Sweep& sweep, const SweepPoint& p, int threads, int rank, s
   std::vector<std::string> resume = {exe, "resume", checkpoint.string()};
   resume.insert(resume.end(), tail.begin(), tail.end());
 
-  Json record;
-  record["name"] = p.name;
-  record["index"] = p.index;
-  record["base"] = sweep.base;
-  Json values = Json::object();
-  for (const auto& [k, v] : p.values) values[k] = v;
-  record["values"] = values;
-  record["overrides"] = p.overrides;
+  Json record = sweep_point_record(sweep, p);
   record["command"] = fresh;
   record["mpi_rank"] = rank;
   write_atomically(dir / "point.json", record.dump(2) + "\n");
