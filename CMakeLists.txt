@@ -23,7 +23,9 @@ find_package(nlohmann_json 3 REQUIRED)
 # rather than global CMAKE_CXX_FLAGS.
 add_library(vibrodem_flags INTERFACE)
 target_compile_features(vibrodem_flags INTERFACE cxx_std_17)
-target_compile_options(vibrodem_flags INTERFACE -Wall -Wextra -Wpedantic
+# -fno-math-errno: sqrt need not set errno, so the contact loop can vectorise (values
+# are unchanged: IEEE sqrt either way).
+target_compile_options(vibrodem_flags INTERFACE -Wall -Wextra -Wpedantic -fno-math-errno
   $<$<BOOL:${VIBRODEM_WERROR}>:-Werror>
   $<$<CONFIG:Release>:-O3>)
 if(VIBRODEM_NATIVE)

@@ -13,12 +13,22 @@ namespace vibrodem {
 
 namespace {
 
+// Bands of the force split: a power of two near N/200 (at most 16), so a band holds
+// some hundreds of disks and the pairs crossing band edges stay a few per cent. It
+// depends on N only: the sums, and so the bits, do not depend on the thread count.
+int band_count(std::size_t n) {
+  int k = 1;
+  while (k < 16 && static_cast<std::size_t>(2 * k) * 200 <= n) k *= 2;
+  return k;
+}
+
 int choose_threads(std::size_t n, int requested) {
   if (requested > 0) return requested;
-  // Below ~1000 disks a time step is a few microseconds and the per-step
-  // synchronisation of a second thread costs more than it saves (PERF_NOTES.md).
+  // Below ~800 disks a time step is a few microseconds and the per-step
+  // synchronisation of a second thread costs about what it saves (PERF_NOTES.md,
+  // docs/performance.md); threads beyond the bands would have nothing to do.
   const int cores = std::max(1, omp_get_num_procs());
-  return n >= 1000 ? std::min(cores, 2) : 1;
+  return n >= 800 ? std::min(cores, band_count(n)) : 1;
 }
 
 void record(Fault& f, Fault::Kind kind, std::int32_t id, double value) noexcept {
@@ -82,7 +92,15 @@ void Simulation::init(const std::vector<DiskSpec>& disks) {
     xi_[b].reserve(4 * n);
     stamp_[b].reserve(4 * n);
   }
-  pair_force_.reserve(8 * n);
+  bands_ = band_count(n);
+  pair_d_.reserve(4 * n);
+  pair_meff_.reserve(4 * n);
+  touching_.reserve(4 * n + kLanes);
+  for (auto& out : contact_out_) out.reserve(4 * n + kLanes);
+  cross_.reserve(4 * n);
+  cross_force_.reserve(n);
+  cross_in_.reserve(n);
+  recv_.reserve(n);
   rebuild(true);
   rebuilds_ = 0;
   // Forces at t = 0 for the first half kick; the springs are not advanced by it.
@@ -116,7 +134,6 @@ void Simulation::rebuild_impl(bool resort, int q, std::uint32_t tick) {
     xi_[b].resize(pairs);
     stamp_[b].assign(pairs, tick - 1);
   }
-  pair_force_.resize(2 * pairs);
   if (friction_ && history_.size() > 0) {
     const auto& first = list_.first();
     const auto& second = list_.second();
@@ -135,97 +152,83 @@ void Simulation::rebuild_impl(bool resort, int q, std::uint32_t tick) {
   ++rebuilds_since_resort_;
 }
 
-// Threads get contiguous slot ranges (slots are sorted by cell, so these are
-// height slabs) of about equal work: a disk costs its list entries plus a few.
+// Bands are contiguous slot ranges of about equal work (a disk costs its pairs plus
+// a few), chosen from the list alone; threads take whole bands. Then the pairs that
+// cross a band edge get their cross slots, in pair order, and each disk the list of
+// cross slots it receives, again in pair order.
 void Simulation::split_work() {
-  const std::size_t n = p_.size();
-  chunk_.assign(static_cast<std::size_t>(threads_) + 1, n);
-  chunk_[0] = 0;
-  const auto& row = list_.row_start();
-  const double total = static_cast<double>(row[n]) + 4.0 * static_cast<double>(n);
+  const std::size_t n = p_.size(), pairs = list_.pair_count();
+  const auto& half = list_.half_start();
+  const auto& first = list_.first();
+  const auto& second = list_.second();
+  const auto k = static_cast<std::size_t>(bands_);
+  band_.assign(k + 1, n);
+  band_[0] = 0;
+  const double total = static_cast<double>(half[n]) + 2.0 * static_cast<double>(n);
   std::size_t i = 0;
-  for (int t = 1; t < threads_; ++t) {
-    const double target = total * t / threads_;
-    while (i < n && static_cast<double>(row[i]) + 4.0 * static_cast<double>(i) < target) ++i;
-    chunk_[static_cast<std::size_t>(t)] = i;
+  for (std::size_t b = 1; b < k; ++b) {
+    const double target = total * static_cast<double>(b) / static_cast<double>(k);
+    while (i < n && static_cast<double>(half[i]) + 2.0 * static_cast<double>(i) < target) ++i;
+    band_[b] = i;
   }
-}
+  thread_band_.assign(static_cast<std::size_t>(threads_) + 1, bands_);
+  chunk_.assign(static_cast<std::size_t>(threads_) + 1, n);
+  for (int t = 0; t <= threads_; ++t) {
+    const int b = static_cast<int>(static_cast<std::int64_t>(t) * bands_ / threads_);
+    thread_band_[static_cast<std::size_t>(t)] = b;
+    chunk_[static_cast<std::size_t>(t)] = band_[static_cast<std::size_t>(b)];
+  }
 
-// Pass 1 of the forces: every pair of the half list whose first disk is in the
-// caller's slot range is evaluated once, and its force on each of its two disks
-// (+-(f_n n + f_t t)) and the tangential force f_t are stored for both sides, so
-// that pass 2 only adds. A pair out of contact stores zeros. Only the owner of a
-// pair writes its spring, into the buffer of the next parity, stamped with the
-// tick it is valid for.
-template <bool kFriction, bool kCommit>
-void Simulation::pair_forces(std::size_t pa, std::size_t pb, int q, std::uint32_t tick,
-                             Fault& fault) noexcept {
-  const double dt = dt_, max_overlap = max_overlap_;
-  const LinearSpringDashpot pm = pair_model_;
-  const double* __restrict x = p_.x.data();
-  const double* __restrict z = p_.z.data();
-  const double* __restrict vx = p_.vx.data();
-  const double* __restrict vz = p_.vz.data();
-  const double* __restrict om = p_.omega.data();
-  const double* __restrict rad = p_.radius.data();
-  const double* __restrict inv_m = p_.inv_mass.data();
-  const std::int32_t* __restrict id = p_.id.data();
-  const std::int32_t* __restrict first = list_.first().data();
-  const std::int32_t* __restrict second = list_.second().data();
-  const double* __restrict xi_old = xi_[q].data();
-  const std::uint32_t* __restrict stamp_old = stamp_[q].data();
-  double* __restrict xi_new = xi_[q ^ 1].data();
-  std::uint32_t* __restrict stamp_new = stamp_[q ^ 1].data();
-  PairForce* __restrict pf = pair_force_.data();
-
-  for (std::size_t p = pa; p < pb; ++p) {
-    const auto a = static_cast<std::size_t>(first[p]), c = static_cast<std::size_t>(second[p]);
-    const double rx = x[a] - x[c], rz = z[a] - z[c];
-    const double d = rad[a] + rad[c];
-    const double r2 = rx * rx + rz * rz;
-    if (r2 >= d * d) {
-      pf[2 * p] = PairForce{};
-      pf[2 * p + 1] = PairForce{};
-      continue;
-    }
-    const double r = std::sqrt(r2), inv_r = 1.0 / r;
-    ContactGeometry geo;
-    geo.nx = rx * inv_r;
-    geo.nz = rz * inv_r;
-    geo.delta = d - r;
-    if (geo.delta > max_overlap * d) record(fault, Fault::kOverlap, id[a], geo.delta / d);
-    const double dvx = vx[a] - vx[c], dvz = vz[a] - vz[c];
-    geo.v_n = dvx * geo.nx + dvz * geo.nz;
-    geo.m_eff = 1.0 / (inv_m[a] + inv_m[c]);
-    double f_n, f_t = 0.0;
-    if constexpr (kFriction) {
-      geo.v_t = -dvx * geo.nz + dvz * geo.nx - (rad[a] * om[a] + rad[c] * om[c]);
-      double spring = stamp_old[p] == tick ? xi_old[p] : 0.0;
-      const ContactForce cf = pm.evaluate(geo, spring, dt);
-      if constexpr (kCommit) {
-        xi_new[p] = spring;
-        stamp_new[p] = tick + 1;
+  pair_d_.resize(pairs);
+  pair_meff_.resize(pairs);
+  touching_.resize(pairs + kLanes);
+  for (auto& out : contact_out_) out.resize(pairs + kLanes);
+  cross_.assign(pairs, -1);
+  cross_band_.assign(k + 1, 0);
+  cross_in_start_.assign(n + 1, 0);
+  std::int32_t slots = 0;
+  for (std::size_t b = 0; b < k; ++b) {
+    cross_band_[b] = static_cast<std::size_t>(slots);
+    for (auto p = static_cast<std::size_t>(half[band_[b]]);
+         p < static_cast<std::size_t>(half[band_[b + 1]]); ++p) {
+      const auto a = static_cast<std::size_t>(first[p]), c = static_cast<std::size_t>(second[p]);
+      pair_d_[p] = p_.radius[a] + p_.radius[c];
+      pair_meff_[p] = 1.0 / (p_.inv_mass[a] + p_.inv_mass[c]);
+      if (c >= band_[b + 1]) {
+        cross_[p] = slots++;
+        ++cross_in_start_[c + 1];
       }
-      f_n = cf.f_n;
-      f_t = cf.f_t;
-    } else {
-      f_n = pm.normal(geo);
     }
-    const double px = f_n * geo.nx - f_t * geo.nz, pz = f_n * geo.nz + f_t * geo.nx;
-    pf[2 * p] = PairForce{px, pz, f_t};
-    pf[2 * p + 1] = PairForce{-px, -pz, f_t};
   }
+  cross_band_[k] = static_cast<std::size_t>(slots);
+  for (std::size_t j = 0; j < n; ++j) cross_in_start_[j + 1] += cross_in_start_[j];
+  recv_.clear();
+  recv_band_.assign(k + 1, 0);
+  for (std::size_t b = 0; b < k; ++b) {
+    recv_band_[b] = recv_.size();
+    for (std::size_t j = band_[b]; j < band_[b + 1]; ++j)
+      if (cross_in_start_[j + 1] > cross_in_start_[j]) recv_.push_back(static_cast<std::int32_t>(j));
+  }
+  recv_band_[k] = recv_.size();
+  cross_force_.assign(static_cast<std::size_t>(slots), CrossForce{});
+  cross_in_.resize(static_cast<std::size_t>(slots));
+  std::vector<std::int32_t>& cursor = scratch_i_;
+  cursor.assign(cross_in_start_.begin(), cross_in_start_.end() - 1);
+  for (std::size_t p = 0; p < pairs; ++p)
+    if (cross_[p] >= 0) cross_in_[static_cast<std::size_t>(cursor[static_cast<std::size_t>(second[p])]++)] = cross_[p];
 }
 
-// Pass 2: the force and torque on each disk of lo..hi: gravity, its pairs in row
-// order (torque -R_i f_t on both disks of a pair, SPEC.md), then the walls. Each
-// disk's sum has a fixed order whatever the thread split, and only the disk's own
-// thread writes it.
+// Pass 1 of the forces, over whole bands b0 .. b1: each band starts its disks from
+// gravity, then evaluates its pairs in row order once each and adds the force
+// (+-(f_n n + f_t t)) and torque (-R f_t, on both disks, SPEC.md) to both disks when
+// they share the band; a pair into a later band stores its second disk's share in
+// its cross slot (zero when out of contact) for the disk pass. Only the owner of a
+// pair writes its spring, into the buffer of the next parity, stamped with the tick
+// it is valid for, so pairs out of contact write nothing.
 template <bool kFriction, bool kCommit>
-void Simulation::disk_forces(std::size_t lo, std::size_t hi, double time, Fault& fault) noexcept {
-  const BoxState b = drive_.at(time);
-  const double dt = dt_, g = gravity_, max_overlap = max_overlap_;
-  const LinearSpringDashpot wm = wall_model_;
+void Simulation::pair_forces(int b0, int b1, int q, std::uint32_t tick, Fault& fault) noexcept {
+  const double dt = dt_, max_overlap = max_overlap_, g = gravity_;
+  const LinearSpringDashpot pm = pair_model_;
   const double* __restrict x = p_.x.data();
   const double* __restrict z = p_.z.data();
   const double* __restrict vx = p_.vx.data();
@@ -234,97 +237,311 @@ void Simulation::disk_forces(std::size_t lo, std::size_t hi, double time, Fault&
   const double* __restrict rad = p_.radius.data();
   const double* __restrict mass = p_.mass.data();
   const std::int32_t* __restrict id = p_.id.data();
+  double* __restrict fx = p_.fx.data();
+  double* __restrict fz = p_.fz.data();
+  double* __restrict tq = p_.torque.data();
+  const std::int32_t* __restrict half = list_.half_start().data();
+  const std::int32_t* __restrict first = list_.first().data();
+  const std::int32_t* __restrict second = list_.second().data();
+  const double* __restrict pair_d = pair_d_.data();
+  const double* __restrict pair_meff = pair_meff_.data();
+  const std::int32_t* __restrict cross = cross_.data();
+  CrossForce* __restrict cf_out = cross_force_.data();
+  const double* __restrict xi_old = xi_[q].data();
+  const std::uint32_t* __restrict stamp_old = stamp_[q].data();
+  double* __restrict xi_new = xi_[q ^ 1].data();
+  std::uint32_t* __restrict stamp_new = stamp_[q ^ 1].data();
+
+  for (int b = b0; b < b1; ++b) {
+    const std::size_t lo = band_[static_cast<std::size_t>(b)];
+    const std::size_t hi = band_[static_cast<std::size_t>(b) + 1];
+    for (std::size_t k = cross_band_[static_cast<std::size_t>(b)];
+         k < cross_band_[static_cast<std::size_t>(b) + 1]; ++k)
+      cf_out[k] = CrossForce{};
+    for (std::size_t i = lo; i < hi; ++i) {
+      fx[i] = 0.0;
+      fz[i] = -g * mass[i];
+      if constexpr (kFriction) tq[i] = 0.0;
+    }
+    // Stage 1: which of the band's pairs touch, without a branch (most do not in
+    // flight, most do in the packed bed, and which ones is not predictable).
+    const auto p0 = static_cast<std::size_t>(half[lo]), p1 = static_cast<std::size_t>(half[hi]);
+    std::int32_t* __restrict touching = touching_.data() + p0;
+    std::size_t m = 0;
+    for (std::size_t p = p0; p < p1; ++p) {
+      const auto a = static_cast<std::size_t>(first[p]), c = static_cast<std::size_t>(second[p]);
+      const double rx = x[a] - x[c], rz = z[a] - z[c], d = pair_d[p];
+      touching[m] = static_cast<std::int32_t>(p);
+      m += (rx * rx + rz * rz < d * d) ? 1 : 0;
+    }
+    // Stage 2: the contact law for the touching pairs, lane-parallel (no branches,
+    // no stores to the disks), into per-contact results. The list is padded to whole
+    // SIMD widths with its last pair, whose extra results are never used.
+    const std::size_t m_pad = m == 0 ? 0 : (m + kLanes - 1) / kLanes * kLanes;
+    for (std::size_t k = m; k < m_pad; ++k) touching[k] = touching[m - 1];
+    double* __restrict out_px = contact_out_[0].data() + p0;
+    double* __restrict out_pz = contact_out_[1].data() + p0;
+    double* __restrict out_ft = contact_out_[2].data() + p0;
+    double* __restrict out_xi = contact_out_[3].data() + p0;
+    double* __restrict out_ov = contact_out_[4].data() + p0;
+#pragma omp simd
+    for (std::size_t k = 0; k < m_pad; ++k) {
+      const auto p = static_cast<std::size_t>(touching[k]);
+      const auto a = static_cast<std::size_t>(first[p]), c = static_cast<std::size_t>(second[p]);
+      const double rx = x[a] - x[c], rz = z[a] - z[c], d = pair_d[p];
+      const double r = std::sqrt(rx * rx + rz * rz), inv_r = 1.0 / r;
+      ContactGeometry geo;
+      geo.nx = rx * inv_r;
+      geo.nz = rz * inv_r;
+      geo.delta = d - r;
+      const double dvx = vx[a] - vx[c], dvz = vz[a] - vz[c];
+      geo.v_n = dvx * geo.nx + dvz * geo.nz;
+      geo.m_eff = pair_meff[p];
+      double f_n, f_t = 0.0, spring = 0.0;
+      if constexpr (kFriction) {
+        geo.v_t = -dvx * geo.nz + dvz * geo.nx - (rad[a] * om[a] + rad[c] * om[c]);
+        spring = stamp_old[p] == tick ? xi_old[p] : 0.0;
+        const ContactForce cf = pm.evaluate(geo, spring, dt);
+        f_n = cf.f_n;
+        f_t = cf.f_t;
+      } else {
+        f_n = pm.normal(geo);
+      }
+      out_px[k] = f_n * geo.nx - f_t * geo.nz;
+      out_pz[k] = f_n * geo.nz + f_t * geo.nx;
+      out_ft[k] = f_t;
+      out_xi[k] = spring;
+      out_ov[k] = geo.delta;
+    }
+    // Stage 3: add the results to the disks in pair order, keep the springs.
+    for (std::size_t k = 0; k < m; ++k) {
+      const auto p = static_cast<std::size_t>(touching[k]);
+      const auto a = static_cast<std::size_t>(first[p]), c = static_cast<std::size_t>(second[p]);
+      if (out_ov[k] > max_overlap * pair_d[p])
+        record(fault, Fault::kOverlap, id[a], out_ov[k] / pair_d[p]);
+      const double px = out_px[k], pz = out_pz[k];
+      fx[a] += px;
+      fz[a] += pz;
+      if constexpr (kFriction) {
+        const double f_t = out_ft[k];
+        tq[a] -= rad[a] * f_t;
+        if constexpr (kCommit) {
+          xi_new[p] = out_xi[k];
+          stamp_new[p] = tick + 1;
+        }
+      }
+      if (c < hi) {
+        fx[c] -= px;
+        fz[c] -= pz;
+        if constexpr (kFriction) tq[c] -= rad[c] * out_ft[k];
+      } else {
+        cf_out[cross[p]] = CrossForce{-px, -pz, kFriction ? -rad[c] * out_ft[k] : 0.0};
+      }
+    }
+  }
+}
+
+// Marks the disks of bands b0 .. b1 that the wall pass must visit at time t: clear of
+// no wall, not finite, or holding a live wall spring. Lane-parallel; like every
+// vectorised loop over disks here it runs band by band, so each disk takes the same
+// lane (vector body or remainder) whatever the threads.
+void Simulation::mark_near_walls(int b0, int b1, double t) noexcept {
+  for (int bb = b0; bb < b1; ++bb)
+    mark_near_walls_band(band_[static_cast<std::size_t>(bb)], band_[static_cast<std::size_t>(bb) + 1], t);
+}
+
+void Simulation::mark_near_walls_band(std::size_t lo, std::size_t hi, double t) noexcept {
+  const BoxState b = drive_.at(t);
+  const double* __restrict x = p_.x.data();
+  const double* __restrict z = p_.z.data();
+  const double* __restrict rad = p_.radius.data();
+  std::uint8_t* __restrict flags = p_.flags.data();
+#pragma omp simd
+  for (std::size_t i = lo; i < hi; ++i) {
+    const double gap = std::min(std::min(x[i] - b.x_left, b.x_right - x[i]),
+                                std::min(z[i] - b.z_bottom, b.z_lid - z[i])) - rad[i];
+    const bool near = !(gap > 0.0) || (flags[i] & kWallSpring) != 0;
+    flags[i] = static_cast<std::uint8_t>((flags[i] & ~kNearWall) | (near ? kNearWall : 0));
+  }
+}
+
+// Pass 2, for the disks of bands b0 .. b1: the shares of pairs from earlier bands (in
+// pair order), then the walls for the disks marked near one; then, with kKicks > 0,
+// the kicks and the drift of velocity Verlet or semi-implicit Euler, the displacement
+// since the list build, and the wall marks for next_time. Only the disk's own thread
+// writes it.
+template <bool kFriction, bool kCommit, int kKicks>
+void Simulation::disk_forces(int b0, int b1, double time, double next_time, Fault& fault,
+                             double& max_d2) noexcept {
+  const std::size_t lo = band_[static_cast<std::size_t>(b0)];
+  const std::size_t hi = band_[static_cast<std::size_t>(b1)];
+  const BoxState b = drive_.at(time);
+  const double dt = dt_, max_overlap = max_overlap_;
+  const double kick = kKicks == 1 ? dt_ : 0.5 * dt_;
+  const LinearSpringDashpot wm = wall_model_;
+  double* __restrict x = p_.x.data();
+  double* __restrict z = p_.z.data();
+  double* __restrict vx = p_.vx.data();
+  double* __restrict vz = p_.vz.data();
+  double* __restrict om = p_.omega.data();
+  const double* __restrict rad = p_.radius.data();
+  const double* __restrict mass = p_.mass.data();
+  const double* __restrict inv_m = p_.inv_mass.data();
+  const double* __restrict inv_i = p_.inv_inertia.data();
+  const double* __restrict x0 = p_.x0.data();
+  const double* __restrict z0 = p_.z0.data();
+  const std::int32_t* __restrict id = p_.id.data();
   std::uint8_t* __restrict flags = p_.flags.data();
   double* __restrict fx = p_.fx.data();
   double* __restrict fz = p_.fz.data();
   double* __restrict tq = p_.torque.data();
   double* wall_xi[4] = {p_.wall_xi[0].data(), p_.wall_xi[1].data(), p_.wall_xi[2].data(),
                         p_.wall_xi[3].data()};
-  const std::int32_t* __restrict row = list_.row_start().data();
-  const std::int32_t* __restrict side = list_.side_of_entry().data();
-  const PairForce* __restrict pf = pair_force_.data();
+  const std::int32_t* __restrict in_start = cross_in_start_.data();
+  const std::int32_t* __restrict in = cross_in_.data();
+  const CrossForce* __restrict cf_in = cross_force_.data();
 
-  for (std::size_t i = lo; i < hi; ++i) {
-    const double xi = x[i], zi = z[i], ri = rad[i], vxi = vx[i], vzi = vz[i];
-    double f_x = 0.0, f_z = -g * mass[i], sum_t = 0.0;
-    for (std::int32_t e = row[i]; e < row[i + 1]; ++e) {
-      const PairForce& f = pf[side[e]];
+  // Shares of pairs from earlier bands.
+  for (std::size_t r = recv_band_[static_cast<std::size_t>(b0)];
+       r < recv_band_[static_cast<std::size_t>(b1)]; ++r) {
+    const auto i = static_cast<std::size_t>(recv_[r]);
+    double f_x = fx[i], f_z = fz[i], torque = kFriction ? tq[i] : 0.0;
+    for (std::int32_t e = in_start[i]; e < in_start[i + 1]; ++e) {
+      const CrossForce& f = cf_in[in[e]];
       f_x += f.fx;
       f_z += f.fz;
-      if constexpr (kFriction) sum_t += f.ft;
+      if constexpr (kFriction) torque += f.tq;
     }
-    double torque = -ri * sum_t;
-
-    // Walls: one test for the common case of a disk clear of all four.
-    const double gap = std::min(std::min(xi - b.x_left, b.x_right - xi),
-                                std::min(zi - b.z_bottom, b.z_lid - zi)) - ri;
-    if (!(gap > 0.0) || (kFriction && (flags[i] & kWallSpring))) {
-      if (!(gap >= -ri)) {  // centre outside the box, or not a number
-        const bool finite = std::isfinite(xi) && std::isfinite(zi);
-        record(fault, finite ? Fault::kEscaped : Fault::kNotFinite, id[i],
-               std::isfinite(xi) ? zi : xi);
-      }
-      bool live = false;
-      // A wall with inward normal (nx, nz) and velocity (0, vz_wall) at overlap delta.
-      const auto wall = [&](int w, double delta, double nx, double nz, double vz_wall) {
-        if (delta <= 0.0) {
-          if (kFriction && kCommit) wall_xi[w][i] = 0.0;
-          return;
-        }
-        if (delta > max_overlap * 2.0 * ri) record(fault, Fault::kOverlap, id[i], delta / (2.0 * ri));
-        ContactGeometry geo;
-        geo.nx = nx;
-        geo.nz = nz;
-        geo.delta = delta;
-        const double dvz = vzi - vz_wall;
-        geo.v_n = vxi * nx + dvz * nz;
-        geo.m_eff = mass[i];
-        double f_n, f_t = 0.0;
-        if constexpr (kFriction) {
-          geo.v_t = -vxi * nz + dvz * nx - ri * om[i];
-          double spring = wall_xi[w][i];
-          const ContactForce cf = wm.evaluate(geo, spring, dt);
-          if (kCommit) wall_xi[w][i] = spring;
-          live = live || spring != 0.0;
-          f_n = cf.f_n;
-          f_t = cf.f_t;
-          torque -= ri * f_t;
-        } else {
-          f_n = wm.normal(geo);
-        }
-        f_x += f_n * nx - f_t * nz;
-        f_z += f_n * nz + f_t * nx;
-      };
-      wall(kLeft, ri - (xi - b.x_left), 1.0, 0.0, b.vz_sides);
-      wall(kRight, ri - (b.x_right - xi), -1.0, 0.0, b.vz_sides);
-      wall(kBottom, ri - (zi - b.z_bottom), 0.0, 1.0, b.vz_bottom);
-      wall(kLid, ri - (b.z_lid - zi), 0.0, -1.0, b.vz_lid);
-      if (kFriction && kCommit)
-        flags[i] = live ? (flags[i] | kWallSpring) : (flags[i] & ~kWallSpring);
-    }
-
     fx[i] = f_x;
     fz[i] = f_z;
     if constexpr (kFriction) tq[i] = torque;
   }
+
+  // Walls, for the disks marked near one (a superset of those touching: a wall
+  // that does not touch adds nothing).
+  for (std::size_t i = lo; i < hi; ++i) {
+    if (!(flags[i] & kNearWall)) continue;
+    const double xi = x[i], zi = z[i], ri = rad[i], vxi = vx[i], vzi = vz[i];
+    double f_x = fx[i], f_z = fz[i], torque = kFriction ? tq[i] : 0.0;
+    const double gap = std::min(std::min(xi - b.x_left, b.x_right - xi),
+                                std::min(zi - b.z_bottom, b.z_lid - zi)) - ri;
+    if (!(gap >= -ri)) {  // centre outside the box, or not a number
+      const bool finite = std::isfinite(xi) && std::isfinite(zi);
+      record(fault, finite ? Fault::kEscaped : Fault::kNotFinite, id[i],
+             std::isfinite(xi) ? zi : xi);
+    }
+    bool live = false;
+    // A wall with inward normal (nx, nz) and velocity (0, vz_wall) at overlap delta.
+    const auto wall = [&](int w, double delta, double nx, double nz, double vz_wall) {
+      if (delta <= 0.0) {
+        if (kFriction && kCommit) wall_xi[w][i] = 0.0;
+        return;
+      }
+      if (delta > max_overlap * 2.0 * ri) record(fault, Fault::kOverlap, id[i], delta / (2.0 * ri));
+      ContactGeometry geo;
+      geo.nx = nx;
+      geo.nz = nz;
+      geo.delta = delta;
+      const double dvz = vzi - vz_wall;
+      geo.v_n = vxi * nx + dvz * nz;
+      geo.m_eff = mass[i];
+      double f_n, f_t = 0.0;
+      if constexpr (kFriction) {
+        geo.v_t = -vxi * nz + dvz * nx - ri * om[i];
+        double spring = wall_xi[w][i];
+        const ContactForce cf = wm.evaluate(geo, spring, dt);
+        if (kCommit) wall_xi[w][i] = spring;
+        live = live || spring != 0.0;
+        f_n = cf.f_n;
+        f_t = cf.f_t;
+        torque -= ri * f_t;
+      } else {
+        f_n = wm.normal(geo);
+      }
+      f_x += f_n * nx - f_t * nz;
+      f_z += f_n * nz + f_t * nx;
+    };
+    wall(kLeft, ri - (xi - b.x_left), 1.0, 0.0, b.vz_sides);
+    wall(kRight, ri - (b.x_right - xi), -1.0, 0.0, b.vz_sides);
+    wall(kBottom, ri - (zi - b.z_bottom), 0.0, 1.0, b.vz_bottom);
+    wall(kLid, ri - (b.z_lid - zi), 0.0, -1.0, b.vz_lid);
+    if (kFriction && kCommit)
+      flags[i] = live ? (flags[i] | kWallSpring) : (flags[i] & ~kWallSpring);
+    fx[i] = f_x;
+    fz[i] = f_z;
+    if constexpr (kFriction) tq[i] = torque;
+  }
+
+  if constexpr (kKicks > 0) {
+    // Verlet: the closing half kick of this step and the opening one of the next,
+    // as two additions (the same bits as stepping one at a time).
+    const BoxState nb = drive_.at(next_time);
+    double worst = 0.0;
+    for (int bb = b0; bb < b1; ++bb) {
+    const std::size_t blo = band_[static_cast<std::size_t>(bb)];
+    const std::size_t bhi = band_[static_cast<std::size_t>(bb) + 1];
+#pragma omp simd reduction(max : worst)
+    for (std::size_t i = blo; i < bhi; ++i) {
+      const double ax = fx[i] * inv_m[i], az = fz[i] * inv_m[i];
+      double ux = vx[i], uz = vz[i];
+      if constexpr (kKicks == 2) {
+        ux += ax * kick;
+        uz += az * kick;
+      }
+      ux += ax * kick;
+      uz += az * kick;
+      vx[i] = ux;
+      vz[i] = uz;
+      if constexpr (kFriction) {
+        const double alpha = tq[i] * inv_i[i];
+        double w = om[i];
+        if constexpr (kKicks == 2) w += alpha * kick;
+        om[i] = w + alpha * kick;
+      }
+      const double nx = x[i] + ux * dt, nz = z[i] + uz * dt;
+      x[i] = nx;
+      z[i] = nz;
+      const double dx = nx - x0[i], dz = nz - z0[i];
+      const double d2 = dx * dx + dz * dz;
+      worst = d2 > worst ? d2 : worst;
+      const double gap = std::min(std::min(nx - nb.x_left, nb.x_right - nx),
+                                  std::min(nz - nb.z_bottom, nb.z_lid - nz)) - rad[i];
+      const bool near = !(gap > 0.0) || (flags[i] & kWallSpring) != 0;
+      flags[i] = static_cast<std::uint8_t>((flags[i] & ~kNearWall) | (near ? kNearWall : 0));
+    }
+    }
+    max_d2 = worst;
+  }
+}
+
+template <bool kFriction, bool kCommit>
+void Simulation::disk_pass(int kicks, int b0, int b1, double time, double next_time, Fault& fault,
+                           double& max_d2) noexcept {
+  if (kicks == 2)
+    disk_forces<kFriction, kCommit, 2>(b0, b1, time, next_time, fault, max_d2);
+  else if (kicks == 1)
+    disk_forces<kFriction, kCommit, 1>(b0, b1, time, next_time, fault, max_d2);
+  else
+    disk_forces<kFriction, kCommit, 0>(b0, b1, time, next_time, fault, max_d2);
 }
 
 void Simulation::evaluate_all_forces(bool commit) {
   Fault fault;
-  const std::size_t n = p_.size(), pairs = list_.pair_count();
+  double unused = 0.0;
+  mark_near_walls(0, bands_, time_);
   if (friction_) {
     if (commit) {
-      pair_forces<true, true>(0, pairs, parity_, tick_, fault);
-      disk_forces<true, true>(0, n, time_, fault);
+      pair_forces<true, true>(0, bands_, parity_, tick_, fault);
+      disk_forces<true, true, 0>(0, bands_, time_, time_, fault, unused);
       parity_ ^= 1;
       ++tick_;
     } else {
-      pair_forces<true, false>(0, pairs, parity_, tick_, fault);
-      disk_forces<true, false>(0, n, time_, fault);
+      pair_forces<true, false>(0, bands_, parity_, tick_, fault);
+      disk_forces<true, false, 0>(0, bands_, time_, time_, fault, unused);
     }
   } else {
-    pair_forces<false, false>(0, pairs, parity_, tick_, fault);
-    disk_forces<false, false>(0, n, time_, fault);
+    pair_forces<false, false>(0, bands_, parity_, tick_, fault);
+    disk_forces<false, false, 0>(0, bands_, time_, time_, fault, unused);
   }
   if (fault.kind != Fault::kNone) raise(fault);
 }
@@ -357,36 +574,7 @@ void Simulation::run_batch(int tid, std::int64_t steps, std::int64_t& done) {
   int q = parity_;
   std::uint32_t tick = tick_;
   const auto t = static_cast<std::size_t>(tid);
-
-  // Opening kick (once, or twice to close the previous step too) and drift.
-  const auto kick_drift = [&](bool close_previous) {
-    double max_d2 = 0.0;
-    const double* __restrict x0 = p_.x0.data();
-    const double* __restrict z0 = p_.z0.data();
-    for (std::size_t i = chunk_[t]; i < chunk_[t + 1]; ++i) {
-      const double ax = fx[i] * inv_m[i], az = fz[i] * inv_m[i];
-      double ux = vx[i], uz = vz[i];
-      if (close_previous) {
-        ux += ax * kick;
-        uz += az * kick;
-      }
-      ux += ax * kick;
-      uz += az * kick;
-      vx[i] = ux;
-      vz[i] = uz;
-      if (spin) {
-        const double alpha = tq[i] * inv_i[i];
-        double w = om[i];
-        if (close_previous) w += alpha * kick;
-        om[i] = w + alpha * kick;
-      }
-      x[i] += ux * dt;
-      z[i] += uz * dt;
-      const double dx = x[i] - x0[i], dz = z[i] - z0[i];
-      max_d2 = std::max(max_d2, dx * dx + dz * dz);
-    }
-    slot.max_d2 = max_d2;
-  };
+  const int kicks = verlet_ ? 2 : 1;
 
   // Faults are read only where no thread can be writing them: the disk pass's
   // after the barrier that follows it, the pair pass's after the next one.
@@ -395,7 +583,28 @@ void Simulation::run_batch(int tid, std::int64_t steps, std::int64_t& done) {
       if ((other.*which).kind != Fault::kNone) return true;
     return false;
   };
-  kick_drift(false);
+  // Opening kick and drift of the first step, from the forces already there (band
+  // by band, as every loop over disks that the compiler may vectorise).
+  {
+    double max_d2 = 0.0;
+    const double* __restrict x0 = p_.x0.data();
+    const double* __restrict z0 = p_.z0.data();
+    for (int bb = thread_band_[t]; bb < thread_band_[t + 1]; ++bb) {
+      for (std::size_t i = band_[static_cast<std::size_t>(bb)];
+           i < band_[static_cast<std::size_t>(bb) + 1]; ++i) {
+        const double ux = vx[i] + fx[i] * inv_m[i] * kick, uz = vz[i] + fz[i] * inv_m[i] * kick;
+        vx[i] = ux;
+        vz[i] = uz;
+        if (spin) om[i] += tq[i] * inv_i[i] * kick;
+        x[i] += ux * dt;
+        z[i] += uz * dt;
+        const double dx = x[i] - x0[i], dz = z[i] - z0[i];
+        max_d2 = std::max(max_d2, dx * dx + dz * dz);
+      }
+    }
+    slot.max_d2 = max_d2;
+    mark_near_walls(thread_band_[t], thread_band_[t + 1], static_cast<double>(step0 + 1) * dt);
+  }
   for (std::int64_t s = 0; s < steps; ++s) {
     barrier_.wait(sense);
     if (any_fault(&ThreadSlot::disk_fault)) {  // the previous step's disk pass failed
@@ -414,36 +623,38 @@ void Simulation::run_batch(int tid, std::int64_t steps, std::int64_t& done) {
       barrier_.wait(sense);
     }
     const double time = static_cast<double>(step0 + s + 1) * dt;
-    const auto& half = list_.half_start();
-    const auto pa = static_cast<std::size_t>(half[chunk_[t]]);
-    const auto pb = static_cast<std::size_t>(half[chunk_[t + 1]]);
+    const double next_time = static_cast<double>(step0 + s + 2) * dt;
+    const int b0 = thread_band_[t], b1 = thread_band_[t + 1];
     if (friction_)
-      pair_forces<true, true>(pa, pb, q, tick, slot.pair_fault);
+      pair_forces<true, true>(b0, b1, q, tick, slot.pair_fault);
     else
-      pair_forces<false, false>(pa, pb, q, tick, slot.pair_fault);
+      pair_forces<false, false>(b0, b1, q, tick, slot.pair_fault);
     barrier_.wait(sense);
     if (any_fault(&ThreadSlot::pair_fault)) {
       if (tid == 0) done = s + 1;
       return;
     }
+    const int k = s + 1 < steps ? kicks : 0;
     if (friction_) {
-      disk_forces<true, true>(chunk_[t], chunk_[t + 1], time, slot.disk_fault);
+      disk_pass<true, true>(k, b0, b1, time, next_time, slot.disk_fault, slot.max_d2);
       q ^= 1;
       ++tick;
     } else {
-      disk_forces<false, false>(chunk_[t], chunk_[t + 1], time, slot.disk_fault);
+      disk_pass<false, false>(k, b0, b1, time, next_time, slot.disk_fault, slot.max_d2);
     }
-    if (s + 1 < steps) kick_drift(verlet_);
   }
   barrier_.wait(sense);
   if (tid == 0) done = steps;
   if (any_fault(&ThreadSlot::disk_fault)) return;
   // Closing half kick of the last step: the state is synchronised again.
   if (verlet_) {
-    for (std::size_t i = chunk_[t]; i < chunk_[t + 1]; ++i) {
-      vx[i] += fx[i] * inv_m[i] * kick;
-      vz[i] += fz[i] * inv_m[i] * kick;
-      if (spin) om[i] += tq[i] * inv_i[i] * kick;
+    for (int bb = thread_band_[t]; bb < thread_band_[t + 1]; ++bb) {
+      for (std::size_t i = band_[static_cast<std::size_t>(bb)];
+           i < band_[static_cast<std::size_t>(bb) + 1]; ++i) {
+        vx[i] += fx[i] * inv_m[i] * kick;
+        vz[i] += fz[i] * inv_m[i] * kick;
+        if (spin) om[i] += tq[i] * inv_i[i] * kick;
+      }
     }
   }
 }
@@ -592,7 +803,11 @@ std::size_t Simulation::bytes() const noexcept {
   return p_.bytes() + cells_.bytes() + list_.bytes() + history_.bytes() +
          (xi_[0].capacity() + xi_[1].capacity()) * sizeof(double) +
          (stamp_[0].capacity() + stamp_[1].capacity()) * sizeof(std::uint32_t) +
-         pair_force_.capacity() * sizeof(PairForce) +
+         (pair_d_.capacity() + pair_meff_.capacity()) * sizeof(double) +
+         (cross_.capacity() + touching_.capacity()) * sizeof(std::int32_t) +
+         5 * contact_out_[0].capacity() * sizeof(double) +
+         cross_force_.capacity() * sizeof(CrossForce) +
+         (cross_in_.capacity() + cross_in_start_.capacity() + recv_.capacity()) * sizeof(std::int32_t) +
          slots_.capacity() * sizeof(ThreadSlot);
 }
 

@@ -43,18 +43,22 @@ struct LinearSpringDashpot {
     return (clamp_normal && f_n < 0.0) ? 0.0 : f_n;
   }
 
-  // Updates the tangential spring xi of this contact and returns the force.
+  // Updates the tangential spring xi of this contact and returns the force. Written
+  // with selects rather than branches: whether a contact slides is not predictable,
+  // and a mispredicted branch here costs more than the arithmetic (docs/profiling.md).
   ContactForce evaluate(const ContactGeometry& g, double& xi, double dt) const noexcept {
     const double f_n = normal(g);
-    xi += g.v_t * dt;
+    const double s = xi + g.v_t * dt;
     const double damping = gamma_t * g.m_eff * g.v_t;
-    double f_t = -k_t * xi - damping;
+    const double f_free = -k_t * s - damping;
     const double f_max = mu * std::fabs(f_n);
-    if (std::fabs(f_t) > f_max) {
-      f_t = std::copysign(f_max, f_t);
-      xi = (k_t > 0.0) ? -(f_t + damping) / k_t : 0.0;
-    }
-    return {f_n, f_t};
+    const bool slide = std::fabs(f_free) > f_max;
+    const double f_cap = std::copysign(f_max, f_free);
+    // 1/k_t is loop-invariant where this is inlined: no division per contact.
+    const double inv_k_t = k_t > 0.0 ? 1.0 / k_t : 0.0;
+    const double s_cap = -(f_cap + damping) * inv_k_t;
+    xi = slide ? s_cap : s;
+    return {f_n, slide ? f_cap : f_free};
   }
 };
 

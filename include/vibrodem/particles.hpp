@@ -9,6 +9,7 @@ namespace vibrodem {
 enum ParticleFlag : std::uint8_t {
   kTracer = 1u << 0,
   kWallSpring = 1u << 1,  // some wall_xi of this disk is live (engine-internal)
+  kNearWall = 1u << 2,    // touches a wall, has a live wall spring, or is not finite (engine-internal)
 };
 
 // Columns are indexed by the current storage slot; the storage is re-sorted by

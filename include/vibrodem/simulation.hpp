@@ -50,6 +50,8 @@ class Simulation {
   const Scene& scene() const noexcept { return scene_; }
   const Derived& derived() const noexcept { return derived_; }
   int threads() const noexcept { return threads_; }
+  // Bands of the force split (fixed by the number of disks; see band_count in simulation.cpp).
+  int bands() const noexcept { return bands_; }
   bool friction() const noexcept { return friction_; }
 
   const Particles& particles() const noexcept { return p_; }
@@ -82,9 +84,17 @@ class Simulation {
   // One thread's share of a batch of steps inside the persistent parallel region.
   void run_batch(int tid, std::int64_t steps, std::int64_t& done);
   template <bool kFriction, bool kCommit>
-  void pair_forces(std::size_t pa, std::size_t pb, int q, std::uint32_t tick, Fault& fault) noexcept;
+  void pair_forces(int b0, int b1, int q, std::uint32_t tick, Fault& fault) noexcept;
+  // kKicks: 0 = forces only; 1 = then v += a dt and drift (semi-implicit Euler);
+  // 2 = then two half kicks (closing this step, opening the next) and drift (Verlet).
+  template <bool kFriction, bool kCommit, int kKicks>
+  void disk_forces(int b0, int b1, double time, double next_time, Fault& fault,
+                   double& max_d2) noexcept;
   template <bool kFriction, bool kCommit>
-  void disk_forces(std::size_t lo, std::size_t hi, double time, Fault& fault) noexcept;
+  void disk_pass(int kicks, int b0, int b1, double time, double next_time, Fault& fault,
+                 double& max_d2) noexcept;
+  void mark_near_walls(int b0, int b1, double t) noexcept;
+  void mark_near_walls_band(std::size_t lo, std::size_t hi, double t) noexcept;
   void evaluate_all_forces(bool commit);
   void rebuild_impl(bool resort, int q, std::uint32_t tick);
   void split_work();
@@ -109,19 +119,39 @@ class Simulation {
   std::vector<std::uint32_t> stamp_[2];
   int parity_ = 0;
   std::uint32_t tick_ = 1;
-  // Within a step: the force of pair p on its first (2p) and second (2p+1) disk,
-  // and its tangential force.
-  struct PairForce {
-    double fx = 0.0, fz = 0.0, ft = 0.0;
+  // Bands: a fixed split of the storage slots into contiguous ranges (slots are
+  // sorted by cell, so bands are height slabs) that depends on the number of disks
+  // only, never on the thread count; a thread takes whole bands. In the pair pass a
+  // pair whose two disks share a band adds its force to both directly, in row order;
+  // a pair that crosses into a later band (its second disk is beyond the band) leaves
+  // its share for that disk in cross_force_, which the disk pass adds afterwards in
+  // pair order. So every disk's sum has a fixed order whatever the threads.
+  struct CrossForce {
+    double fx = 0.0, fz = 0.0, tq = 0.0;
   };
-  std::vector<PairForce> pair_force_;
+  int bands_ = 1;
+  std::vector<std::size_t> band_;            // slots of band b: band_[b] .. band_[b+1]
+  std::vector<std::size_t> cross_band_;      // cross slots of band b's pairs
+  std::vector<std::int32_t> cross_;          // cross slot of pair p, or -1
+  std::vector<CrossForce> cross_force_;
+  std::vector<std::int32_t> cross_in_start_; // cross slots received by disk i:
+  std::vector<std::int32_t> cross_in_;       //   cross_in_[cross_in_start_[i] .. [i+1]]
+  std::vector<std::int32_t> recv_;           // disks receiving cross shares, ascending
+  std::vector<std::size_t> recv_band_;       // those of band b: recv_band_[b] .. [b+1]
+  std::vector<double> pair_d_;               // contact distance R_a + R_c of pair p
+  std::vector<double> pair_meff_;            // m_a m_c / (m_a + m_c) of pair p
+  std::vector<std::int32_t> touching_;       // pairs in contact this step, per band's pair range
+  // Per touching pair: force on the first disk (x, z), f_t, new spring, overlap / d.
+  static constexpr std::size_t kLanes = 8;
+  std::vector<double> contact_out_[5];
 
   struct alignas(64) ThreadSlot {
     Fault pair_fault, disk_fault;
     double max_d2 = 0.0;
   };
   std::vector<ThreadSlot> slots_;
-  std::vector<std::size_t> chunk_;  // disks of thread t: chunk_[t] .. chunk_[t+1]
+  std::vector<std::size_t> chunk_;  // disks of thread t: chunk_[t] .. chunk_[t+1] (whole bands)
+  std::vector<int> thread_band_;    // bands of thread t: thread_band_[t] .. [t+1]
   SpinBarrier barrier_;
   std::vector<double> scratch_d_;
   std::vector<std::int32_t> scratch_i_;
