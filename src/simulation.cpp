@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <sstream>
 
 #include "vibrodem/initial_state.hpp"
@@ -182,6 +183,7 @@ void Simulation::split_work() {
   pair_d_.resize(pairs);
   pair_meff_.resize(pairs);
   touching_.resize(pairs + kLanes);
+  touch_flag_.resize(pairs + 8);
   for (auto& out : contact_out_) out.resize(pairs + kLanes);
   cross_.assign(pairs, -1);
   cross_band_.assign(k + 1, 0);
@@ -267,12 +269,27 @@ void Simulation::pair_forces(int b0, int b1, int q, std::uint32_t tick, Fault& f
     // flight, most do in the packed bed, and which ones is not predictable).
     const auto p0 = static_cast<std::size_t>(half[lo]), p1 = static_cast<std::size_t>(half[hi]);
     std::int32_t* __restrict touching = touching_.data() + p0;
-    std::size_t m = 0;
+    std::uint8_t* __restrict touch = touch_flag_.data();
+#pragma omp simd
     for (std::size_t p = p0; p < p1; ++p) {
       const auto a = static_cast<std::size_t>(first[p]), c = static_cast<std::size_t>(second[p]);
       const double rx = x[a] - x[c], rz = z[a] - z[c], d = pair_d[p];
+      touch[p] = (rx * rx + rz * rz < d * d) ? 1 : 0;
+    }
+    // Compaction, skipping runs of eight pairs none of which touches (the flight).
+    std::size_t m = 0, p = p0;
+    for (; p + 8 <= p1; p += 8) {
+      std::uint64_t word;
+      std::memcpy(&word, touch + p, sizeof word);
+      if (word == 0) continue;
+      for (std::size_t q8 = p; q8 < p + 8; ++q8) {
+        touching[m] = static_cast<std::int32_t>(q8);
+        m += touch[q8];
+      }
+    }
+    for (; p < p1; ++p) {
       touching[m] = static_cast<std::int32_t>(p);
-      m += (rx * rx + rz * rz < d * d) ? 1 : 0;
+      m += touch[p];
     }
     // Stage 2: the contact law for the touching pairs, lane-parallel (no branches,
     // no stores to the disks), into per-contact results. The list is padded to whole
