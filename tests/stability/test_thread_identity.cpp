@@ -1,4 +1,5 @@
-// 1 and 2 threads give the same bits: driven beds, friction on and off, crystal and random starts.
+// 1, 2 and 3 threads give the same bits: driven beds, friction on and off, crystal and random
+// starts, one and several force bands per thread.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -13,13 +14,16 @@
 namespace vibrodem {
 namespace {
 
-// Runs the scene from the given disks with 1 and with 2 threads for `steps` steps and
+// Runs the scene from the given disks with 1 and with `threads` threads for `steps` steps and
 // compares x, z, vx, vz and omega by memcmp (tolerance: none), plus the step count,
 // the number of list rebuilds, the contacts and the energies.
-void expect_thread_identity(const Scene& s, const std::vector<DiskSpec>& disks, std::int64_t steps) {
-  Simulation one(s, disks, 1), two(s, disks, 2);
+void expect_thread_identity(const Scene& s, const std::vector<DiskSpec>& disks, std::int64_t steps,
+                            int threads = 2) {
+  Simulation one(s, disks, 1), two(s, disks, threads);
   ASSERT_EQ(one.threads(), 1);
-  ASSERT_EQ(two.threads(), 2);
+  ASSERT_EQ(two.threads(), threads);
+  // With one band the threads would have nothing to split.
+  ASSERT_GE(two.bands(), threads) << "scene too small to split between the threads";
   // Compare along the way too, so a failure names the first chunk that differs.
   const std::int64_t chunk = steps / 4;
   for (int c = 0; c < 4; ++c) {
@@ -35,7 +39,8 @@ void expect_thread_identity(const Scene& s, const std::vector<DiskSpec>& disks, 
   EXPECT_EQ(std::memcmp(&k1, &k2, sizeof k1), 0);
   EXPECT_EQ(std::memcmp(&p1, &p2, sizeof p1), 0);
   EXPECT_EQ(one.particles().id, two.particles().id) << "different storage order";
-  std::printf("  %zu disks, %lld steps, %lld rebuilds, %zu contacts, K = %.6e: identical\n", disks.size(),
+  std::printf("  %zu disks, %d bands, 1 vs %d threads, %lld steps, %lld rebuilds, %zu contacts, K = %.6e: identical\n",
+              disks.size(), one.bands(), threads,
               static_cast<long long>(one.step_count()), static_cast<long long>(one.rebuilds()),
               one.contact_count(), k1);
 }
@@ -74,11 +79,11 @@ TEST(ThreadIdentity, JoltedCrystal400FrictionlessFixedSideWalls) {
   expect_thread_identity(s, disks, 20000);
 }
 
-// A random pour of 200 disks, settled with 1 and with 2 threads (the settling run must
+// A random pour of 400 disks, settled with 1 and with 2 threads (the settling run must
 // give the same bits too), then driven at Gamma = 2 with friction, amplitude ramped over
 // half a period (loaded, disordered contacts), 20000 steps.
-TEST(ThreadIdentity, DrivenRandomBed200) {
-  const Scene s = driven(200, InitKind::kRandom, 2.0, 0.5);
+TEST(ThreadIdentity, DrivenRandomBed400) {
+  const Scene s = driven(400, InitKind::kRandom, 2.0, 0.5);
   const auto disks1 = make_initial_disks(s, 1);
   const auto disks2 = make_initial_disks(s, 2);
   ASSERT_EQ(disks1.size(), disks2.size());
@@ -92,7 +97,7 @@ TEST(ThreadIdentity, DrivenRandomBed200) {
 // Spinning, sideways-moving disks in a ramped box at Gamma = 3 with a re-sort at every
 // rebuild: the harvest of springs into per-thread shards must still give the same bits.
 TEST(ThreadIdentity, AgitatedBedWithFrequentResorts) {
-  Scene s = driven(200, InitKind::kCrystalA, 3.0, 0.25);
+  Scene s = driven(400, InitKind::kCrystalA, 3.0, 0.25);
   s.neighbor.resort_every = 1;
   auto disks = make_initial_disks(s, 1);
   for (std::size_t i = 0; i < disks.size(); ++i) {
@@ -100,6 +105,16 @@ TEST(ThreadIdentity, AgitatedBedWithFrequentResorts) {
     disks[i].omega = 2.0 * std::cos(0.3 * static_cast<double>(i));
   }
   expect_thread_identity(s, disks, 20000);
+}
+
+// 800 disks are four bands: two per thread with 2 threads (pairs cross band edges inside
+// a thread and between threads), and an uneven 1/1/2 split with 3. Jolted at Gamma = 2
+// with friction, so the list is rebuilt while the bed flies.
+TEST(ThreadIdentity, JoltedCrystal800TwoAndThreeThreads) {
+  const Scene s = driven(800, InitKind::kCrystalA, 2.0, 0.0);
+  const auto disks = make_initial_disks(s, 1);
+  expect_thread_identity(s, disks, 6000, 2);
+  expect_thread_identity(s, disks, 6000, 3);
 }
 
 }  // namespace

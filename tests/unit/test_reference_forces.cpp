@@ -86,13 +86,14 @@ Forces reference_forces(const Scene& s, const std::vector<DiskSpec>& d, double d
   return f;
 }
 
-// A jostled, overlapping, polydisperse bed against the walls of a driven box.
+// A jostled, overlapping, polydisperse bed against the walls of a driven box: 456 disks,
+// two force bands, so pairs across the band edge are compared too.
 std::vector<DiskSpec> jostled_bed(const Scene& s, std::uint64_t seed) {
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   std::vector<DiskSpec> disks;
   const double w = s.box.width, z0 = -0.5 * s.box.height;
-  for (int row = 0; row < 12; ++row)
+  for (int row = 0; row < 24; ++row)
     for (int c = 0; c < 19; ++c) {
       DiskSpec d;
       d.diameter = 1.0 + 0.1 * u(rng);
@@ -115,6 +116,7 @@ void expect_matches_reference(Scene s, int threads) {
   const auto disks = jostled_bed(s, 7);
   s.particles.count = static_cast<int>(disks.size());
   Simulation sim(s, disks, threads);
+  ASSERT_GE(sim.bands(), 2);
   // The constructor evaluated the forces of the initial state with fresh springs.
   const Forces ref = reference_forces(s, disks, sim.dt(), 0.0);
   const Particles& p = sim.particles();
