@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstring>
 #include <sstream>
+#include <thread>
 
 #include "vibrodem/initial_state.hpp"
 
@@ -88,6 +89,7 @@ void Simulation::init(const std::vector<DiskSpec>& disks) {
   history_.set_threads(threads_);
   for (int t = 0; t < history_.shards(); ++t) history_.shard(t).reserve(4 * n / threads_ + 16);
   slots_.assign(static_cast<std::size_t>(threads_), ThreadSlot{});
+  pipeline_ = std::vector<PipelineFlag>(static_cast<std::size_t>(threads_));
   barrier_.reset(threads_);
   for (int b = 0; b < 2; ++b) {
     xi_[b].reserve(4 * n);
@@ -189,6 +191,7 @@ void Simulation::split_work() {
   cross_band_.assign(k + 1, 0);
   cross_in_start_.assign(n + 1, 0);
   std::int32_t slots = 0;
+  adjacent_ = true;
   for (std::size_t b = 0; b < k; ++b) {
     cross_band_[b] = static_cast<std::size_t>(slots);
     for (auto p = static_cast<std::size_t>(half[band_[b]]);
@@ -197,6 +200,7 @@ void Simulation::split_work() {
       pair_d_[p] = p_.radius[a] + p_.radius[c];
       pair_meff_[p] = 1.0 / (p_.inv_mass[a] + p_.inv_mass[c]);
       if (c >= band_[b + 1]) {
+        if (b + 2 <= k && c >= band_[std::min(b + 2, k)]) adjacent_ = false;
         cross_[p] = slots++;
         ++cross_in_start_[c + 1];
       }
@@ -493,7 +497,7 @@ void Simulation::disk_forces(int b0, int b1, double time, double next_time, Faul
     // Verlet: the closing half kick of this step and the opening one of the next,
     // as two additions (the same bits as stepping one at a time).
     const BoxState nb = drive_.at(next_time);
-    double worst = 0.0;
+    double worst = max_d2;
     for (int bb = b0; bb < b1; ++bb) {
     const std::size_t blo = band_[static_cast<std::size_t>(bb)];
     const std::size_t bhi = band_[static_cast<std::size_t>(bb) + 1];
@@ -622,14 +626,40 @@ void Simulation::run_batch(int tid, std::int64_t steps, std::int64_t& done) {
     slot.max_d2 = max_d2;
     mark_near_walls(thread_band_[t], thread_band_[t + 1], static_cast<double>(step0 + 1) * dt);
   }
+  // One step: a barrier (every drift of the previous step is done, and its largest
+  // displacement known), the rebuild if one is due, then this thread's bands in order,
+  // each band's pair pass followed at once by its disk pass (kicks and drift). Only
+  // the thread's first band waits, for the pair pass of the thread below: that pass
+  // reads the band's disks and leaves cross shares for it (PipelineFlag). Bands whose
+  // pairs reach beyond the next band (tiny bands) make every disk pass wait for the
+  // pair passes of all threads below.
+  const int b_first = thread_band_[t], b_last = thread_band_[t + 1];
+  const auto wait_below = [&](std::int64_t seq) {
+    for (int below = adjacent_ ? tid - 1 : 0; below < tid; ++below) {
+      const auto& flag = pipeline_[static_cast<std::size_t>(below)].pairs_done;
+      int spins = 0;
+      while (flag.load(std::memory_order_acquire) < seq) {
+        if (++spins > 1000) {
+          std::this_thread::yield();
+        } else {
+#if defined(__x86_64__) || defined(__i386__)
+          __builtin_ia32_pause();
+#endif
+        }
+      }
+    }
+  };
+  slot.max_d2_by_parity[1] = slot.max_d2;
   for (std::int64_t s = 0; s < steps; ++s) {
     barrier_.wait(sense);
-    if (any_fault(&ThreadSlot::disk_fault)) {  // the previous step's disk pass failed
-      if (tid == 0) done = s;
+    if (any_fault(&ThreadSlot::disk_fault) || any_fault(&ThreadSlot::pair_fault)) {
+      if (tid == 0) done = s;  // the failed step counts as done
       return;
     }
+    // Maxima of the previous step, in the buffer no thread writes during this one.
+    const int read = static_cast<int>((s + 1) & 1), write = static_cast<int>(s & 1);
     double worst = 0.0;
-    for (const auto& other : slots_) worst = std::max(worst, other.max_d2);
+    for (const auto& other : slots_) worst = std::max(worst, other.max_d2_by_parity[read]);
     // A NaN displacement compares false here; the disk pass catches it.
     if (worst > limit) {
       barrier_.wait(sense);  // everyone has read the maxima before they change
@@ -641,28 +671,43 @@ void Simulation::run_batch(int tid, std::int64_t steps, std::int64_t& done) {
     }
     const double time = static_cast<double>(step0 + s + 1) * dt;
     const double next_time = static_cast<double>(step0 + s + 2) * dt;
-    const int b0 = thread_band_[t], b1 = thread_band_[t + 1];
-    if (friction_)
-      pair_forces<true, true>(b0, b1, q, tick, slot.pair_fault);
-    else
-      pair_forces<false, false>(b0, b1, q, tick, slot.pair_fault);
-    barrier_.wait(sense);
-    if (any_fault(&ThreadSlot::pair_fault)) {
-      if (tid == 0) done = s + 1;
-      return;
-    }
     const int k = s + 1 < steps ? kicks : 0;
+    const std::int64_t seq = s + 1;
+    double max_d2 = 0.0;
+    const auto pairs = [&](int b) {
+      if (friction_)
+        pair_forces<true, true>(b, b + 1, q, tick, slot.pair_fault);
+      else
+        pair_forces<false, false>(b, b + 1, q, tick, slot.pair_fault);
+    };
+    const auto disks = [&](int b) {
+      if (friction_)
+        disk_pass<true, true>(k, b, b + 1, time, next_time, slot.disk_fault, max_d2);
+      else
+        disk_pass<false, false>(k, b, b + 1, time, next_time, slot.disk_fault, max_d2);
+    };
+    const bool wait_first = tid > 0;
+    for (int b = b_first; b < b_last; ++b) {
+      pairs(b);
+      if (b + 1 == b_last) pipeline_[t].pairs_done.store(seq, std::memory_order_release);
+      if (!wait_first || (adjacent_ && b != b_first)) disks(b);
+    }
+    if (wait_first) {
+      wait_below(seq);
+      for (int b = b_first; b < b_last; ++b)
+        if (!adjacent_ || b == b_first) disks(b);
+    }
+    if (b_first == b_last) pipeline_[t].pairs_done.store(seq, std::memory_order_release);
+    slot.max_d2_by_parity[write] = max_d2;
+    slot.max_d2 = max_d2;
     if (friction_) {
-      disk_pass<true, true>(k, b0, b1, time, next_time, slot.disk_fault, slot.max_d2);
       q ^= 1;
       ++tick;
-    } else {
-      disk_pass<false, false>(k, b0, b1, time, next_time, slot.disk_fault, slot.max_d2);
     }
   }
   barrier_.wait(sense);
   if (tid == 0) done = steps;
-  if (any_fault(&ThreadSlot::disk_fault)) return;
+  if (any_fault(&ThreadSlot::disk_fault) || any_fault(&ThreadSlot::pair_fault)) return;
   // Closing half kick of the last step: the state is synchronised again.
   if (verlet_) {
     for (int bb = thread_band_[t]; bb < thread_band_[t + 1]; ++bb) {
@@ -681,7 +726,12 @@ void Simulation::step() { advance(1); }
 void Simulation::advance(std::int64_t steps) {
   if (steps <= 0) return;
   if (gear_) { advance_gear(steps); return; }
-  for (auto& slot : slots_) slot = ThreadSlot{};
+  for (auto& slot : slots_) {
+    const double d2 = slot.max_d2;
+    slot = ThreadSlot{};
+    slot.max_d2 = d2;
+  }
+  for (auto& flag : pipeline_) flag.pairs_done.store(0, std::memory_order_relaxed);
   barrier_.reset(threads_);  // each thread's sense starts false in run_batch
   std::int64_t done = 0;
   if (threads_ == 1) {

@@ -1,6 +1,7 @@
 // Simulation: one shaken bed; owns the particles, lists and history, and advances them in time.
 #pragma once
 
+#include <atomic>
 #include <cstdint>
 #include <stdexcept>
 #include <string>
@@ -148,9 +149,18 @@ class Simulation {
 
   struct alignas(64) ThreadSlot {
     Fault pair_fault, disk_fault;
-    double max_d2 = 0.0;
+    double max_d2 = 0.0;  // largest squared displacement since the list build, last step
+    // The same by step parity: step s writes [s & 1] while the others may still read
+    // [(s - 1) & 1] at the start of step s.
+    double max_d2_by_parity[2] = {0.0, 0.0};
   };
   std::vector<ThreadSlot> slots_;
+  // Step count (within the batch) whose pair pass this thread has finished.
+  struct alignas(64) PipelineFlag {
+    std::atomic<std::int64_t> pairs_done{0};
+  };
+  std::vector<PipelineFlag> pipeline_;
+  bool adjacent_ = true;  // every pair crossing a band edge ends in the next band
   std::vector<std::size_t> chunk_;  // disks of thread t: chunk_[t] .. chunk_[t+1] (whole bands)
   std::vector<int> thread_band_;    // bands of thread t: thread_band_[t] .. [t+1]
   SpinBarrier barrier_;
