@@ -186,6 +186,7 @@ void Simulation::split_work() {
   pair_meff_.resize(pairs);
   touching_.resize(pairs + kLanes);
   touch_flag_.resize(pairs + 8);
+  for (auto& sep : pair_sep_) sep.resize(pairs);
   for (auto& out : contact_out_) out.resize(pairs + kLanes);
   cross_.assign(pairs, -1);
   cross_band_.assign(k + 1, 0);
@@ -274,10 +275,14 @@ void Simulation::pair_forces(int b0, int b1, int q, std::uint32_t tick, Fault& f
     const auto p0 = static_cast<std::size_t>(half[lo]), p1 = static_cast<std::size_t>(half[hi]);
     std::int32_t* __restrict touching = touching_.data() + p0;
     std::uint8_t* __restrict touch = touch_flag_.data();
+    double* __restrict sep_x = pair_sep_[0].data();
+    double* __restrict sep_z = pair_sep_[1].data();
 #pragma omp simd
     for (std::size_t p = p0; p < p1; ++p) {
       const auto a = static_cast<std::size_t>(first[p]), c = static_cast<std::size_t>(second[p]);
       const double rx = x[a] - x[c], rz = z[a] - z[c], d = pair_d[p];
+      sep_x[p] = rx;
+      sep_z[p] = rz;
       touch[p] = (rx * rx + rz * rz < d * d) ? 1 : 0;
     }
     // Compaction, skipping runs of eight pairs none of which touches (the flight).
@@ -309,7 +314,7 @@ void Simulation::pair_forces(int b0, int b1, int q, std::uint32_t tick, Fault& f
     for (std::size_t k = 0; k < m_pad; ++k) {
       const auto p = static_cast<std::size_t>(touching[k]);
       const auto a = static_cast<std::size_t>(first[p]), c = static_cast<std::size_t>(second[p]);
-      const double rx = x[a] - x[c], rz = z[a] - z[c], d = pair_d[p];
+      const double rx = sep_x[p], rz = sep_z[p], d = pair_d[p];
       const double r = std::sqrt(rx * rx + rz * rz), inv_r = 1.0 / r;
       ContactGeometry geo;
       geo.nx = rx * inv_r;
@@ -872,7 +877,10 @@ std::size_t Simulation::bytes() const noexcept {
          (stamp_[0].capacity() + stamp_[1].capacity()) * sizeof(std::uint32_t) +
          (pair_d_.capacity() + pair_meff_.capacity()) * sizeof(double) +
          (cross_.capacity() + touching_.capacity()) * sizeof(std::int32_t) +
-         5 * contact_out_[0].capacity() * sizeof(double) +
+         (sizeof contact_out_ / sizeof contact_out_[0]) * contact_out_[0].capacity() * sizeof(double) +
+         2 * pair_sep_[0].capacity() * sizeof(double) + touch_flag_.capacity() +
+         pipeline_.capacity() * sizeof(PipelineFlag) +
+         (band_.capacity() + cross_band_.capacity() + recv_band_.capacity()) * sizeof(std::size_t) +
          cross_force_.capacity() * sizeof(CrossForce) +
          (cross_in_.capacity() + cross_in_start_.capacity() + recv_.capacity()) * sizeof(std::int32_t) +
          slots_.capacity() * sizeof(ThreadSlot);

@@ -143,6 +143,7 @@ class Simulation {
   std::vector<double> pair_meff_;            // m_a m_c / (m_a + m_c) of pair p
   std::vector<std::int32_t> touching_;       // pairs in contact this step, per band's pair range
   std::vector<std::uint8_t> touch_flag_;     // 1 where pair p touches this step
+  std::vector<double> pair_sep_[2];          // r_a - r_c of pair p this step (x, z)
   // Per touching pair: force on the first disk (x, z), f_t, new spring, overlap / d.
   static constexpr std::size_t kLanes = 8;
   std::vector<double> contact_out_[5];
