@@ -100,6 +100,7 @@ void Simulation::init(const std::vector<DiskSpec>& disks) {
   pair_meff_.reserve(4 * n);
   touching_.reserve(4 * n + kLanes);
   for (auto& out : contact_out_) out.reserve(4 * n + kLanes);
+  for (auto& out : contact_ends_) out.reserve(4 * n + kLanes);
   cross_.reserve(4 * n);
   cross_force_.reserve(n);
   cross_in_.reserve(n);
@@ -188,6 +189,7 @@ void Simulation::split_work() {
   touch_flag_.resize(pairs + 8);
   for (auto& sep : pair_sep_) sep.resize(pairs);
   for (auto& out : contact_out_) out.resize(pairs + kLanes);
+  for (auto& out : contact_ends_) out.resize(pairs + kLanes);
   cross_.assign(pairs, -1);
   cross_band_.assign(k + 1, 0);
   cross_in_start_.assign(n + 1, 0);
@@ -307,13 +309,17 @@ void Simulation::pair_forces(int b0, int b1, int q, std::uint32_t tick, Fault& f
     for (std::size_t k = m; k < m_pad; ++k) touching[k] = touching[m - 1];
     double* __restrict out_px = contact_out_[0].data() + p0;
     double* __restrict out_pz = contact_out_[1].data() + p0;
-    double* __restrict out_ft = contact_out_[2].data() + p0;
-    double* __restrict out_xi = contact_out_[3].data() + p0;
-    double* __restrict out_ov = contact_out_[4].data() + p0;
+    double* __restrict out_ta = contact_out_[2].data() + p0;
+    double* __restrict out_tc = contact_out_[3].data() + p0;
+    double* __restrict out_xi = contact_out_[4].data() + p0;
+    double* __restrict out_ov = contact_out_[5].data() + p0;
+    std::int32_t* __restrict out_a = contact_ends_[0].data() + p0;
+    std::int32_t* __restrict out_c = contact_ends_[1].data() + p0;
 #pragma omp simd
     for (std::size_t k = 0; k < m_pad; ++k) {
       const auto p = static_cast<std::size_t>(touching[k]);
-      const auto a = static_cast<std::size_t>(first[p]), c = static_cast<std::size_t>(second[p]);
+      const std::int32_t ia = first[p], ic = second[p];
+      const auto a = static_cast<std::size_t>(ia), c = static_cast<std::size_t>(ic);
       const double rx = sep_x[p], rz = sep_z[p], d = pair_d[p];
       const double r = std::sqrt(rx * rx + rz * rz), inv_r = 1.0 / r;
       ContactGeometry geo;
@@ -323,9 +329,11 @@ void Simulation::pair_forces(int b0, int b1, int q, std::uint32_t tick, Fault& f
       const double dvx = vx[a] - vx[c], dvz = vz[a] - vz[c];
       geo.v_n = dvx * geo.nx + dvz * geo.nz;
       geo.m_eff = pair_meff[p];
-      double f_n, f_t = 0.0, spring = 0.0;
+      double f_n, f_t = 0.0, spring = 0.0, ra = 0.0, rc = 0.0;
       if constexpr (kFriction) {
-        geo.v_t = -dvx * geo.nz + dvz * geo.nx - (rad[a] * om[a] + rad[c] * om[c]);
+        ra = rad[a];
+        rc = rad[c];
+        geo.v_t = -dvx * geo.nz + dvz * geo.nx - (ra * om[a] + rc * om[c]);
         spring = stamp_old[p] == tick ? xi_old[p] : 0.0;
         const ContactForce cf = pm.evaluate(geo, spring, dt);
         f_n = cf.f_n;
@@ -335,23 +343,25 @@ void Simulation::pair_forces(int b0, int b1, int q, std::uint32_t tick, Fault& f
       }
       out_px[k] = f_n * geo.nx - f_t * geo.nz;
       out_pz[k] = f_n * geo.nz + f_t * geo.nx;
-      out_ft[k] = f_t;
+      out_ta[k] = ra * f_t;
+      out_tc[k] = rc * f_t;
       out_xi[k] = spring;
-      out_ov[k] = geo.delta;
+      // The overlap relative to the contact distance where it breaks safety.max_overlap.
+      out_ov[k] = geo.delta > max_overlap * d ? geo.delta / d : 0.0;
+      out_a[k] = ia;
+      out_c[k] = ic;
     }
     // Stage 3: add the results to the disks in pair order, keep the springs.
     for (std::size_t k = 0; k < m; ++k) {
-      const auto p = static_cast<std::size_t>(touching[k]);
-      const auto a = static_cast<std::size_t>(first[p]), c = static_cast<std::size_t>(second[p]);
-      if (out_ov[k] > max_overlap * pair_d[p])
-        record(fault, Fault::kOverlap, id[a], out_ov[k] / pair_d[p]);
+      const auto a = static_cast<std::size_t>(out_a[k]), c = static_cast<std::size_t>(out_c[k]);
+      if (out_ov[k] > 0.0) record(fault, Fault::kOverlap, id[a], out_ov[k]);
       const double px = out_px[k], pz = out_pz[k];
       fx[a] += px;
       fz[a] += pz;
       if constexpr (kFriction) {
-        const double f_t = out_ft[k];
-        tq[a] -= rad[a] * f_t;
+        tq[a] -= out_ta[k];
         if constexpr (kCommit) {
+          const auto p = static_cast<std::size_t>(touching[k]);
           xi_new[p] = out_xi[k];
           stamp_new[p] = tick + 1;
         }
@@ -359,9 +369,10 @@ void Simulation::pair_forces(int b0, int b1, int q, std::uint32_t tick, Fault& f
       if (c < hi) {
         fx[c] -= px;
         fz[c] -= pz;
-        if constexpr (kFriction) tq[c] -= rad[c] * out_ft[k];
+        if constexpr (kFriction) tq[c] -= out_tc[k];
       } else {
-        cf_out[cross[p]] = CrossForce{-px, -pz, kFriction ? -rad[c] * out_ft[k] : 0.0};
+        const auto p = static_cast<std::size_t>(touching[k]);
+        cf_out[cross[p]] = CrossForce{-px, -pz, kFriction ? -out_tc[k] : 0.0};
       }
     }
   }
@@ -879,6 +890,7 @@ std::size_t Simulation::bytes() const noexcept {
          (cross_.capacity() + touching_.capacity()) * sizeof(std::int32_t) +
          (sizeof contact_out_ / sizeof contact_out_[0]) * contact_out_[0].capacity() * sizeof(double) +
          2 * pair_sep_[0].capacity() * sizeof(double) + touch_flag_.capacity() +
+         2 * contact_ends_[0].capacity() * sizeof(std::int32_t) +
          pipeline_.capacity() * sizeof(PipelineFlag) +
          (band_.capacity() + cross_band_.capacity() + recv_band_.capacity()) * sizeof(std::size_t) +
          cross_force_.capacity() * sizeof(CrossForce) +

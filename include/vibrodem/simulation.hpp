@@ -144,9 +144,12 @@ class Simulation {
   std::vector<std::int32_t> touching_;       // pairs in contact this step, per band's pair range
   std::vector<std::uint8_t> touch_flag_;     // 1 where pair p touches this step
   std::vector<double> pair_sep_[2];          // r_a - r_c of pair p this step (x, z)
-  // Per touching pair: force on the first disk (x, z), f_t, new spring, overlap / d.
+  // Per touching pair of a step, in each band's pair range: force on the first disk
+  // (x, z), torques R_a f_t and R_c f_t, new spring, overlap / d where it breaks
+  // safety.max_overlap (else 0); and the pair's two slots.
   static constexpr std::size_t kLanes = 8;
-  std::vector<double> contact_out_[5];
+  std::vector<double> contact_out_[6];
+  std::vector<std::int32_t> contact_ends_[2];
 
   struct alignas(64) ThreadSlot {
     Fault pair_fault, disk_fault;
