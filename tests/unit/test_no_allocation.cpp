@@ -1,0 +1,53 @@
+// The time-step loop allocates nothing: after a warm-up that sizes every buffer, thousands
+// of steps of a driven bed, with neighbour rebuilds and re-sorts, on 1 and 2 threads, leave
+// the count of global operator new calls unchanged. (Counting replacement of the global
+// operator new for this test executable; it forwards to malloc.)
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cstdlib>
+#include <new>
+
+#include "vibrodem/initial_state.hpp"
+#include "vibrodem/simulation.hpp"
+
+namespace {
+std::atomic<long long> g_allocations{0};
+}  // namespace
+
+void* operator new(std::size_t size) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+
+namespace vibrodem {
+namespace {
+
+void expect_no_allocation(int threads) {
+  Scene s;
+  s.particles.count = 800;
+  s.particles.init = InitKind::kCrystalA;
+  s.drive.gamma = 2.0;
+  s.drive.ramp_periods = 0.0;  // jolted: the bed flies, the list is rebuilt often
+  s.neighbor.resort_every = 1;
+  validate_scene(s);
+  Simulation sim(s, threads);
+  sim.advance(3000);  // warm-up: the first rebuilds may still grow a buffer
+  const std::int64_t rebuilds = sim.rebuilds();
+  const long long before = g_allocations.load();
+  sim.advance(6000);
+  const long long after = g_allocations.load();
+  ASSERT_GT(sim.rebuilds(), rebuilds) << "no rebuild in the measured steps";
+  EXPECT_EQ(after - before, 0) << (after - before) << " allocations in 6000 steps with "
+                               << (sim.rebuilds() - rebuilds) << " rebuilds, " << threads
+                               << " thread(s)";
+}
+
+TEST(NoAllocation, StepLoopOneThread) { expect_no_allocation(1); }
+TEST(NoAllocation, StepLoopTwoThreads) { expect_no_allocation(2); }
+
+}  // namespace
+}  // namespace vibrodem
