@@ -207,11 +207,12 @@ def report(context, rows, machine_text):
     # Phase profile.
     profiles = [r for r in rows.values() if r.family == "BM_PhaseProfile" and not getattr(r, "error", None)]
     if profiles:
-        w("## Cost over the drive cycle (BM_PhaseProfile, 1 thread, crystal-a)\n")
+        w("## Cost over the drive cycle (BM_PhaseProfile, crystal-a)\n")
         w("Window k starts k/32 of a period after drive phase pi (plate at mid-stroke, moving down). "
           "t: ns per particle-step in the window (median over repetitions); c: contact pairs per "
           "disk at its start (warm-up).\n")
-        header = "| k |" + "".join(f" t N={r.params['N']} | c N={r.params['N']} |" for r in profiles)
+        header = "| k |" + "".join(
+            f" t N={r.params['N']} {r.params.get('threads', 1)}thr | c N={r.params['N']} |" for r in profiles)
         w(header)
         w("|---|" + "---|---|" * len(profiles))
         for k in range(32):
