@@ -302,11 +302,13 @@ void Simulation::pair_forces(int b0, int b1, int q, std::uint32_t tick, Fault& f
       touching[m] = static_cast<std::int32_t>(p);
       m += touch[p];
     }
-    // Stage 2: the contact law for the touching pairs, lane-parallel (no branches,
-    // no stores to the disks), into per-contact results. The list is padded to whole
-    // SIMD widths with its last pair, whose extra results are never used.
-    const std::size_t m_pad = m == 0 ? 0 : (m + kLanes - 1) / kLanes * kLanes;
-    for (std::size_t k = m; k < m_pad; ++k) touching[k] = touching[m - 1];
+    // Stage 2: the contact law, lane-parallel (no branches, no stores to the disks),
+    // into per-contact results. When most of the band's pairs touch (the packed bed)
+    // it runs over all of them, reading the pair columns contiguously, and the results
+    // of the pairs apart are not used; otherwise over the compacted list, padded to
+    // whole SIMD widths with its last pair. Either way a touching pair's result is the
+    // same arithmetic on the same numbers.
+    const bool dense = 4 * m > 3 * (p1 - p0);
     double* __restrict out_px = contact_out_[0].data() + p0;
     double* __restrict out_pz = contact_out_[1].data() + p0;
     double* __restrict out_ta = contact_out_[2].data() + p0;
@@ -315,9 +317,7 @@ void Simulation::pair_forces(int b0, int b1, int q, std::uint32_t tick, Fault& f
     double* __restrict out_ov = contact_out_[5].data() + p0;
     std::int32_t* __restrict out_a = contact_ends_[0].data() + p0;
     std::int32_t* __restrict out_c = contact_ends_[1].data() + p0;
-#pragma omp simd
-    for (std::size_t k = 0; k < m_pad; ++k) {
-      const auto p = static_cast<std::size_t>(touching[k]);
+    const auto contact_law = [&](std::size_t k, std::size_t p) __attribute__((always_inline)) {
       const std::int32_t ia = first[p], ic = second[p];
       const auto a = static_cast<std::size_t>(ia), c = static_cast<std::size_t>(ic);
       const double rx = sep_x[p], rz = sep_z[p], d = pair_d[p];
@@ -350,29 +350,38 @@ void Simulation::pair_forces(int b0, int b1, int q, std::uint32_t tick, Fault& f
       out_ov[k] = geo.delta > max_overlap * d ? geo.delta / d : 0.0;
       out_a[k] = ia;
       out_c[k] = ic;
+    };
+    if (dense) {
+#pragma omp simd
+      for (std::size_t k = 0; k < p1 - p0; ++k) contact_law(k, p0 + k);
+    } else {
+      const std::size_t m_pad = m == 0 ? 0 : (m + kLanes - 1) / kLanes * kLanes;
+      for (std::size_t k = m; k < m_pad; ++k) touching[k] = touching[m - 1];
+#pragma omp simd
+      for (std::size_t k = 0; k < m_pad; ++k) contact_law(k, static_cast<std::size_t>(touching[k]));
     }
     // Stage 3: add the results to the disks in pair order, keep the springs.
     for (std::size_t k = 0; k < m; ++k) {
-      const auto a = static_cast<std::size_t>(out_a[k]), c = static_cast<std::size_t>(out_c[k]);
-      if (out_ov[k] > 0.0) record(fault, Fault::kOverlap, id[a], out_ov[k]);
-      const double px = out_px[k], pz = out_pz[k];
+      const auto p = static_cast<std::size_t>(touching[k]);
+      const std::size_t j = dense ? p - p0 : k;  // where stage 2 put the result
+      const auto a = static_cast<std::size_t>(out_a[j]), c = static_cast<std::size_t>(out_c[j]);
+      if (out_ov[j] > 0.0) record(fault, Fault::kOverlap, id[a], out_ov[j]);
+      const double px = out_px[j], pz = out_pz[j];
       fx[a] += px;
       fz[a] += pz;
       if constexpr (kFriction) {
-        tq[a] -= out_ta[k];
+        tq[a] -= out_ta[j];
         if constexpr (kCommit) {
-          const auto p = static_cast<std::size_t>(touching[k]);
-          xi_new[p] = out_xi[k];
+          xi_new[p] = out_xi[j];
           stamp_new[p] = tick + 1;
         }
       }
       if (c < hi) {
         fx[c] -= px;
         fz[c] -= pz;
-        if constexpr (kFriction) tq[c] -= out_tc[k];
+        if constexpr (kFriction) tq[c] -= out_tc[j];
       } else {
-        const auto p = static_cast<std::size_t>(touching[k]);
-        cf_out[cross[p]] = CrossForce{-px, -pz, kFriction ? -out_tc[k] : 0.0};
+        cf_out[cross[p]] = CrossForce{-px, -pz, kFriction ? -out_tc[j] : 0.0};
       }
     }
   }
