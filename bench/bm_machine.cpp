@@ -33,7 +33,8 @@ double latency_loop(int rounds) {
 }
 
 double run(int threads, bool latency, int rounds) {
-  std::vector<std::vector<double>> data(static_cast<std::size_t>(threads), std::vector<double>(kLen, 1.0));
+  std::vector<std::vector<double>> data(static_cast<std::size_t>(threads),
+                                        std::vector<double>(kLen, 1.0));
   std::vector<double> out(static_cast<std::size_t>(threads));
   const auto t0 = std::chrono::steady_clock::now();
   std::vector<std::thread> pool;

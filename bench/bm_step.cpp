@@ -38,7 +38,8 @@ void run_windows(benchmark::State& state, std::vector<std::unique_ptr<Simulation
       state.SkipWithError(e.what());
       break;
     }
-    if (per_window) per_window->push_back((now_seconds() - t0) * 1e9 / (n * static_cast<double>(k)));
+    if (per_window)
+      per_window->push_back((now_seconds() - t0) * 1e9 / (n * static_cast<double>(k)));
     t.rebuilds += static_cast<double>(sim.rebuilds() - r0);
     t.steps += static_cast<double>(k);
     ++w;

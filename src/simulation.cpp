@@ -216,7 +216,8 @@ void Simulation::split_work() {
   for (std::size_t b = 0; b < k; ++b) {
     recv_band_[b] = recv_.size();
     for (std::size_t j = band_[b]; j < band_[b + 1]; ++j)
-      if (cross_in_start_[j + 1] > cross_in_start_[j]) recv_.push_back(static_cast<std::int32_t>(j));
+      if (cross_in_start_[j + 1] > cross_in_start_[j])
+        recv_.push_back(static_cast<std::int32_t>(j));
   }
   recv_band_[k] = recv_.size();
   cross_force_.assign(static_cast<std::size_t>(slots), CrossForce{});
@@ -224,7 +225,9 @@ void Simulation::split_work() {
   std::vector<std::int32_t>& cursor = scratch_i_;
   cursor.assign(cross_in_start_.begin(), cross_in_start_.end() - 1);
   for (std::size_t p = 0; p < pairs; ++p)
-    if (cross_[p] >= 0) cross_in_[static_cast<std::size_t>(cursor[static_cast<std::size_t>(second[p])]++)] = cross_[p];
+    if (cross_[p] >= 0)
+      cross_in_[static_cast<std::size_t>(cursor[static_cast<std::size_t>(second[p])]++)] =
+          cross_[p];
 }
 
 // Pass 1 of the forces, over whole bands b0 .. b1: each band starts its disks from
@@ -393,7 +396,8 @@ void Simulation::pair_forces(int b0, int b1, int q, std::uint32_t tick, Fault& f
 // lane (vector body or remainder) whatever the threads.
 void Simulation::mark_near_walls(int b0, int b1, double t) noexcept {
   for (int bb = b0; bb < b1; ++bb)
-    mark_near_walls_band(band_[static_cast<std::size_t>(bb)], band_[static_cast<std::size_t>(bb) + 1], t);
+    mark_near_walls_band(band_[static_cast<std::size_t>(bb)],
+                         band_[static_cast<std::size_t>(bb) + 1], t);
 }
 
 void Simulation::mark_near_walls_band(std::size_t lo, std::size_t hi, double t) noexcept {
@@ -405,7 +409,8 @@ void Simulation::mark_near_walls_band(std::size_t lo, std::size_t hi, double t) 
 #pragma omp simd
   for (std::size_t i = lo; i < hi; ++i) {
     const double gap = std::min(std::min(x[i] - b.x_left, b.x_right - x[i]),
-                                std::min(z[i] - b.z_bottom, b.z_lid - z[i])) - rad[i];
+                                std::min(z[i] - b.z_bottom, b.z_lid - z[i])) -
+                       rad[i];
     const bool near = !(gap > 0.0) || (flags[i] & kWallSpring) != 0;
     flags[i] = static_cast<std::uint8_t>((flags[i] & ~kNearWall) | (near ? kNearWall : 0));
   }
@@ -469,8 +474,9 @@ void Simulation::disk_forces(int b0, int b1, double time, double next_time, Faul
     if (!(flags[i] & kNearWall)) continue;
     const double xi = x[i], zi = z[i], ri = rad[i], vxi = vx[i], vzi = vz[i];
     double f_x = fx[i], f_z = fz[i], torque = kFriction ? tq[i] : 0.0;
-    const double gap = std::min(std::min(xi - b.x_left, b.x_right - xi),
-                                std::min(zi - b.z_bottom, b.z_lid - zi)) - ri;
+    const double gap =
+        std::min(std::min(xi - b.x_left, b.x_right - xi), std::min(zi - b.z_bottom, b.z_lid - zi)) -
+        ri;
     if (!(gap >= -ri)) {  // centre outside the box, or not a number
       const bool finite = std::isfinite(xi) && std::isfinite(zi);
       record(fault, finite ? Fault::kEscaped : Fault::kNotFinite, id[i],
@@ -524,37 +530,38 @@ void Simulation::disk_forces(int b0, int b1, double time, double next_time, Faul
     const BoxState nb = drive_.at(next_time);
     double worst = max_d2;
     for (int bb = b0; bb < b1; ++bb) {
-    const std::size_t blo = band_[static_cast<std::size_t>(bb)];
-    const std::size_t bhi = band_[static_cast<std::size_t>(bb) + 1];
+      const std::size_t blo = band_[static_cast<std::size_t>(bb)];
+      const std::size_t bhi = band_[static_cast<std::size_t>(bb) + 1];
 #pragma omp simd reduction(max : worst)
-    for (std::size_t i = blo; i < bhi; ++i) {
-      const double ax = fx[i] * inv_m[i], az = fz[i] * inv_m[i];
-      double ux = vx[i], uz = vz[i];
-      if constexpr (kKicks == 2) {
+      for (std::size_t i = blo; i < bhi; ++i) {
+        const double ax = fx[i] * inv_m[i], az = fz[i] * inv_m[i];
+        double ux = vx[i], uz = vz[i];
+        if constexpr (kKicks == 2) {
+          ux += ax * kick;
+          uz += az * kick;
+        }
         ux += ax * kick;
         uz += az * kick;
+        vx[i] = ux;
+        vz[i] = uz;
+        if constexpr (kFriction) {
+          const double alpha = tq[i] * inv_i[i];
+          double w = om[i];
+          if constexpr (kKicks == 2) w += alpha * kick;
+          om[i] = w + alpha * kick;
+        }
+        const double nx = x[i] + ux * dt, nz = z[i] + uz * dt;
+        x[i] = nx;
+        z[i] = nz;
+        const double dx = nx - x0[i], dz = nz - z0[i];
+        const double d2 = dx * dx + dz * dz;
+        worst = d2 > worst ? d2 : worst;
+        const double gap = std::min(std::min(nx - nb.x_left, nb.x_right - nx),
+                                    std::min(nz - nb.z_bottom, nb.z_lid - nz)) -
+                           rad[i];
+        const bool near = !(gap > 0.0) || (flags[i] & kWallSpring) != 0;
+        flags[i] = static_cast<std::uint8_t>((flags[i] & ~kNearWall) | (near ? kNearWall : 0));
       }
-      ux += ax * kick;
-      uz += az * kick;
-      vx[i] = ux;
-      vz[i] = uz;
-      if constexpr (kFriction) {
-        const double alpha = tq[i] * inv_i[i];
-        double w = om[i];
-        if constexpr (kKicks == 2) w += alpha * kick;
-        om[i] = w + alpha * kick;
-      }
-      const double nx = x[i] + ux * dt, nz = z[i] + uz * dt;
-      x[i] = nx;
-      z[i] = nz;
-      const double dx = nx - x0[i], dz = nz - z0[i];
-      const double d2 = dx * dx + dz * dz;
-      worst = d2 > worst ? d2 : worst;
-      const double gap = std::min(std::min(nx - nb.x_left, nb.x_right - nx),
-                                  std::min(nz - nb.z_bottom, nb.z_lid - nz)) - rad[i];
-      const bool near = !(gap > 0.0) || (flags[i] & kWallSpring) != 0;
-      flags[i] = static_cast<std::uint8_t>((flags[i] & ~kNearWall) | (near ? kNearWall : 0));
-    }
     }
     max_d2 = worst;
   }
@@ -750,7 +757,10 @@ void Simulation::step() { advance(1); }
 
 void Simulation::advance(std::int64_t steps) {
   if (steps <= 0) return;
-  if (gear_) { advance_gear(steps); return; }
+  if (gear_) {
+    advance_gear(steps);
+    return;
+  }
   for (auto& slot : slots_) {
     const double d2 = slot.max_d2;
     slot = ThreadSlot{};
@@ -790,8 +800,8 @@ void Simulation::raise(const Fault& f) const {
       msg << "left the box (x or z = " << f.value << ")";
       break;
     case Fault::kOverlap:
-      msg << "overlap " << f.value << " of the contact diameter exceeds safety.max_overlap = "
-          << max_overlap_;
+      msg << "overlap " << f.value
+          << " of the contact diameter exceeds safety.max_overlap = " << max_overlap_;
       break;
     case Fault::kNone:
       break;
@@ -897,13 +907,15 @@ std::size_t Simulation::bytes() const noexcept {
          (stamp_[0].capacity() + stamp_[1].capacity()) * sizeof(std::uint32_t) +
          (pair_d_.capacity() + pair_meff_.capacity()) * sizeof(double) +
          (cross_.capacity() + touching_.capacity()) * sizeof(std::int32_t) +
-         (sizeof contact_out_ / sizeof contact_out_[0]) * contact_out_[0].capacity() * sizeof(double) +
+         (sizeof contact_out_ / sizeof contact_out_[0]) * contact_out_[0].capacity() *
+             sizeof(double) +
          2 * pair_sep_[0].capacity() * sizeof(double) + touch_flag_.capacity() +
          2 * contact_ends_[0].capacity() * sizeof(std::int32_t) +
          pipeline_.capacity() * sizeof(PipelineFlag) +
          (band_.capacity() + cross_band_.capacity() + recv_band_.capacity()) * sizeof(std::size_t) +
          cross_force_.capacity() * sizeof(CrossForce) +
-         (cross_in_.capacity() + cross_in_start_.capacity() + recv_.capacity()) * sizeof(std::int32_t) +
+         (cross_in_.capacity() + cross_in_start_.capacity() + recv_.capacity()) *
+             sizeof(std::int32_t) +
          slots_.capacity() * sizeof(ThreadSlot);
 }
 

@@ -9,16 +9,17 @@ namespace vibrodem {
 enum ParticleFlag : std::uint8_t {
   kTracer = 1u << 0,
   kWallSpring = 1u << 1,  // some wall_xi of this disk is live (engine-internal)
-  kNearWall = 1u << 2,    // touches a wall, has a live wall spring, or is not finite (engine-internal)
+  // Touches a wall, holds a live wall spring, or is not finite (engine-internal).
+  kNearWall = 1u << 2,
 };
 
 // Columns are indexed by the current storage slot; the storage is re-sorted by
 // cell from time to time, and id[] carries each disk's original index.
 struct Particles {
-  std::vector<double> x, z;        // position
-  std::vector<double> vx, vz;      // velocity
-  std::vector<double> omega;       // spin (counter-clockwise in the x-z plane)
-  std::vector<double> fx, fz;      // force
+  std::vector<double> x, z;    // position
+  std::vector<double> vx, vz;  // velocity
+  std::vector<double> omega;   // spin (counter-clockwise in the x-z plane)
+  std::vector<double> fx, fz;  // force
   std::vector<double> torque;
   std::vector<double> radius;
   std::vector<double> mass, inv_mass, inv_inertia;

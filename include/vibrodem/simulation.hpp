@@ -69,8 +69,8 @@ class Simulation {
 
   void fill_snapshot(Snapshot& s) const;
   Snapshot snapshot() const;
-  double kinetic_energy() const;   // translational + rotational
-  double potential_energy() const; // gravity (relative to z = 0) + normal and tangential springs
+  double kinetic_energy() const;    // translational + rotational
+  double potential_energy() const;  // gravity (relative to z = 0) + normal and tangential springs
   std::size_t bytes() const noexcept;
 
   // Checkpoint and restart (src/simulation_state.cpp): save_state copies every bit the
@@ -131,19 +131,19 @@ class Simulation {
     double fx = 0.0, fz = 0.0, tq = 0.0;
   };
   int bands_ = 1;
-  std::vector<std::size_t> band_;            // slots of band b: band_[b] .. band_[b+1]
-  std::vector<std::size_t> cross_band_;      // cross slots of band b's pairs
-  std::vector<std::int32_t> cross_;          // cross slot of pair p, or -1
+  std::vector<std::size_t> band_;        // slots of band b: band_[b] .. band_[b+1]
+  std::vector<std::size_t> cross_band_;  // cross slots of band b's pairs
+  std::vector<std::int32_t> cross_;      // cross slot of pair p, or -1
   std::vector<CrossForce> cross_force_;
-  std::vector<std::int32_t> cross_in_start_; // cross slots received by disk i:
-  std::vector<std::int32_t> cross_in_;       //   cross_in_[cross_in_start_[i] .. [i+1]]
-  std::vector<std::int32_t> recv_;           // disks receiving cross shares, ascending
-  std::vector<std::size_t> recv_band_;       // those of band b: recv_band_[b] .. [b+1]
-  std::vector<double> pair_d_;               // contact distance R_a + R_c of pair p
-  std::vector<double> pair_meff_;            // m_a m_c / (m_a + m_c) of pair p
-  std::vector<std::int32_t> touching_;       // pairs in contact this step, per band's pair range
-  std::vector<std::uint8_t> touch_flag_;     // 1 where pair p touches this step
-  std::vector<double> pair_sep_[2];          // r_a - r_c of pair p this step (x, z)
+  std::vector<std::int32_t> cross_in_start_;  // cross slots received by disk i:
+  std::vector<std::int32_t> cross_in_;        //   cross_in_[cross_in_start_[i] .. [i+1]]
+  std::vector<std::int32_t> recv_;            // disks receiving cross shares, ascending
+  std::vector<std::size_t> recv_band_;        // those of band b: recv_band_[b] .. [b+1]
+  std::vector<double> pair_d_;                // contact distance R_a + R_c of pair p
+  std::vector<double> pair_meff_;             // m_a m_c / (m_a + m_c) of pair p
+  std::vector<std::int32_t> touching_;        // pairs in contact this step, per band's pair range
+  std::vector<std::uint8_t> touch_flag_;      // 1 where pair p touches this step
+  std::vector<double> pair_sep_[2];           // r_a - r_c of pair p this step (x, z)
   // Per touching pair of a step, in each band's pair range: force on the first disk
   // (x, z), torques R_a f_t and R_c f_t, new spring, overlap / d where it breaks
   // safety.max_overlap (else 0); and the pair's two slots.
@@ -164,7 +164,7 @@ class Simulation {
     std::atomic<std::int64_t> pairs_done{0};
   };
   std::vector<PipelineFlag> pipeline_;
-  bool adjacent_ = true;  // every pair crossing a band edge ends in the next band
+  bool adjacent_ = true;            // every pair crossing a band edge ends in the next band
   std::vector<std::size_t> chunk_;  // disks of thread t: chunk_[t] .. chunk_[t+1] (whole bands)
   std::vector<int> thread_band_;    // bands of thread t: thread_band_[t] .. [t+1]
   SpinBarrier barrier_;

@@ -29,7 +29,8 @@ void expect_thread_identity(const Scene& s, const std::vector<DiskSpec>& disks, 
   for (int c = 0; c < 4; ++c) {
     one.advance(chunk);
     two.advance(chunk);
-    ASSERT_TRUE(test::snapshots_bitwise_equal(one.snapshot(), two.snapshot())) << "after step " << one.step_count();
+    ASSERT_TRUE(test::snapshots_bitwise_equal(one.snapshot(), two.snapshot()))
+        << "after step " << one.step_count();
   }
   EXPECT_EQ(one.rebuilds(), two.rebuilds());
   EXPECT_GT(one.rebuilds(), 0) << "the run never rebuilt its list";
@@ -39,10 +40,11 @@ void expect_thread_identity(const Scene& s, const std::vector<DiskSpec>& disks, 
   EXPECT_EQ(std::memcmp(&k1, &k2, sizeof k1), 0);
   EXPECT_EQ(std::memcmp(&p1, &p2, sizeof p1), 0);
   EXPECT_EQ(one.particles().id, two.particles().id) << "different storage order";
-  std::printf("  %zu disks, %d bands, 1 vs %d threads, %lld steps, %lld rebuilds, %zu contacts, K = %.6e: identical\n",
-              disks.size(), one.bands(), threads,
-              static_cast<long long>(one.step_count()), static_cast<long long>(one.rebuilds()),
-              one.contact_count(), k1);
+  std::printf(
+      "  %zu disks, %d bands, 1 vs %d threads, %lld steps, %lld rebuilds, %zu contacts, K = %.6e: "
+      "identical\n",
+      disks.size(), one.bands(), threads, static_cast<long long>(one.step_count()),
+      static_cast<long long>(one.rebuilds()), one.contact_count(), k1);
 }
 
 // A driven scene. With ramp_periods > 0 the amplitude grows from 0, so the bed stays
