@@ -364,27 +364,64 @@ void Simulation::pair_forces(int b0, int b1, int q, std::uint32_t tick, Fault& f
       for (std::size_t k = 0; k < m_pad; ++k) contact_law(k, static_cast<std::size_t>(touching[k]));
     }
     // Stage 3: add the results to the disks in pair order, keep the springs.
+    if (dense) {
+      // A disk's shares as a pair's second disk all come from earlier rows, so adding
+      // every second disk's share first and then each row's first-disk shares as one
+      // running sum keeps every disk's order of additions (adding 0.0 for a pair apart
+      // changes no bit).
+      for (std::size_t k = 0; k < m; ++k) {
+        const auto p = static_cast<std::size_t>(touching[k]);
+        const std::size_t j = p - p0;
+        const auto a = static_cast<std::size_t>(out_a[j]), c = static_cast<std::size_t>(out_c[j]);
+        if (out_ov[j] > 0.0) record(fault, Fault::kOverlap, id[a], out_ov[j]);
+        if constexpr (kFriction && kCommit) {
+          xi_new[p] = out_xi[j];
+          stamp_new[p] = tick + 1;
+        }
+        if (c < hi) {
+          fx[c] -= out_px[j];
+          fz[c] -= out_pz[j];
+          if constexpr (kFriction) tq[c] -= out_tc[j];
+        } else {
+          cf_out[cross[p]] = CrossForce{-out_px[j], -out_pz[j], kFriction ? -out_tc[j] : 0.0};
+        }
+      }
+      for (std::size_t a = lo; a < hi; ++a) {
+        double f_x = fx[a], f_z = fz[a], t_a = kFriction ? tq[a] : 0.0;
+        const auto pe = static_cast<std::size_t>(half[a + 1]);
+        for (auto p = static_cast<std::size_t>(half[a]); p < pe; ++p) {
+          const bool on = touch[p] != 0;
+          const std::size_t j = p - p0;
+          f_x += on ? out_px[j] : 0.0;
+          f_z += on ? out_pz[j] : 0.0;
+          if constexpr (kFriction) t_a -= on ? out_ta[j] : 0.0;
+        }
+        fx[a] = f_x;
+        fz[a] = f_z;
+        if constexpr (kFriction) tq[a] = t_a;
+      }
+      continue;
+    }
     for (std::size_t k = 0; k < m; ++k) {
       const auto p = static_cast<std::size_t>(touching[k]);
-      const std::size_t j = dense ? p - p0 : k;  // where stage 2 put the result
-      const auto a = static_cast<std::size_t>(out_a[j]), c = static_cast<std::size_t>(out_c[j]);
-      if (out_ov[j] > 0.0) record(fault, Fault::kOverlap, id[a], out_ov[j]);
-      const double px = out_px[j], pz = out_pz[j];
+      const auto a = static_cast<std::size_t>(out_a[k]), c = static_cast<std::size_t>(out_c[k]);
+      if (out_ov[k] > 0.0) record(fault, Fault::kOverlap, id[a], out_ov[k]);
+      const double px = out_px[k], pz = out_pz[k];
       fx[a] += px;
       fz[a] += pz;
       if constexpr (kFriction) {
-        tq[a] -= out_ta[j];
+        tq[a] -= out_ta[k];
         if constexpr (kCommit) {
-          xi_new[p] = out_xi[j];
+          xi_new[p] = out_xi[k];
           stamp_new[p] = tick + 1;
         }
       }
       if (c < hi) {
         fx[c] -= px;
         fz[c] -= pz;
-        if constexpr (kFriction) tq[c] -= out_tc[j];
+        if constexpr (kFriction) tq[c] -= out_tc[k];
       } else {
-        cf_out[cross[p]] = CrossForce{-px, -pz, kFriction ? -out_tc[j] : 0.0};
+        cf_out[cross[p]] = CrossForce{-px, -pz, kFriction ? -out_tc[k] : 0.0};
       }
     }
   }
