@@ -7,7 +7,6 @@
 #include <cmath>
 #include <cstring>
 #include <sstream>
-#include <thread>
 
 #include "vibrodem/initial_state.hpp"
 
@@ -706,16 +705,7 @@ void Simulation::run_batch(int tid, std::int64_t steps, std::int64_t& done) {
   const auto wait_below = [&](std::int64_t seq) {
     for (int below = adjacent_ ? tid - 1 : 0; below < tid; ++below) {
       const auto& flag = pipeline_[static_cast<std::size_t>(below)].pairs_done;
-      int spins = 0;
-      while (flag.load(std::memory_order_acquire) < seq) {
-        if (++spins > 1000) {
-          std::this_thread::yield();
-        } else {
-#if defined(__x86_64__) || defined(__i386__)
-          __builtin_ia32_pause();
-#endif
-        }
-      }
+      spin_until([&] { return flag.load(std::memory_order_acquire) >= seq; });
     }
   };
   slot.max_d2_by_parity[1] = slot.max_d2;

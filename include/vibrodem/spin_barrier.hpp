@@ -10,6 +10,22 @@ namespace vibrodem {
 // (PERF_NOTES.md); a time step at N = 1600 on two threads is a few us. After a
 // bounded spin the waiting thread yields, so an oversubscribed machine does not
 // stall (bench: BM_Step/.../2).
+// Spins (with the CPU's pause hint) until done() holds; after 1000 spins it yields the
+// core between checks.
+template <class Done>
+inline void spin_until(const Done& done) noexcept {
+  int spins = 0;
+  while (!done()) {
+    if (++spins > 1000) {
+      std::this_thread::yield();
+    } else {
+#if defined(__x86_64__) || defined(__i386__)
+      __builtin_ia32_pause();
+#endif
+    }
+  }
+}
+
 class SpinBarrier {
  public:
   explicit SpinBarrier(int threads = 1) : threads_(threads) {}
@@ -27,16 +43,7 @@ class SpinBarrier {
       sense_.store(local_sense, std::memory_order_release);
       return;
     }
-    int spins = 0;
-    while (sense_.load(std::memory_order_acquire) != local_sense) {
-      if (++spins > 1000) {
-        std::this_thread::yield();
-      } else {
-#if defined(__x86_64__) || defined(__i386__)
-        __builtin_ia32_pause();
-#endif
-      }
-    }
+    spin_until([&] { return sense_.load(std::memory_order_acquire) == local_sense; });
   }
 
  private:
