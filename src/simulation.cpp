@@ -25,11 +25,11 @@ int band_count(std::size_t n) {
 
 int choose_threads(std::size_t n, int requested) {
   if (requested > 0) return requested;
-  // Below ~800 disks a time step is a few microseconds and the per-step
-  // synchronisation of a second thread costs about what it saves (PERF_NOTES.md,
-  // docs/performance.md); threads beyond the bands would have nothing to do.
+  // Below ~1200 disks a second thread gained in some runs and lost up to 11% in
+  // others (docs/performance.md): a step is a few microseconds and the two vCPUs
+  // share part of a core. Threads beyond the bands would have nothing to do.
   const int cores = std::max(1, omp_get_num_procs());
-  return n >= 800 ? std::min(cores, band_count(n)) : 1;
+  return n >= 1200 ? std::min(cores, band_count(n)) : 1;
 }
 
 void record(Fault& f, Fault::Kind kind, std::int32_t id, double value) noexcept {
