@@ -53,6 +53,9 @@ class Simulation {
   int threads() const noexcept { return threads_; }
   // Bands of the force split (fixed by the number of disks; see band_count in simulation.cpp).
   int bands() const noexcept { return bands_; }
+  // Whether every pair crossing a band edge ends in the next band (else each disk pass
+  // waits for the pair passes of all lower threads).
+  bool bands_adjacent() const noexcept { return adjacent_; }
   bool friction() const noexcept { return friction_; }
 
   const Particles& particles() const noexcept { return p_; }

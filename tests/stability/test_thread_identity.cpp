@@ -119,5 +119,22 @@ TEST(ThreadIdentity, JoltedCrystal800TwoAndThreeThreads) {
   expect_thread_identity(s, disks, 6000, 3);
 }
 
+// A box 400 wide holds 800 disks in two rows: slots run along a row, so the disk above a
+// disk is ~400 slots on, two bands of 200 away. Pairs then reach beyond the next band and
+// every disk pass waits for all lower threads (the fallback of the pipelined step).
+TEST(ThreadIdentity, WideBoxBandsNotAdjacent) {
+  Scene s = driven(800, InitKind::kCrystalA, 2.0, 0.0);
+  s.box.width = 400.0;
+  validate_scene(s);
+  const auto disks = make_initial_disks(s, 1);
+  {
+    Simulation probe(s, disks, 2);
+    ASSERT_EQ(probe.bands(), 4);
+    ASSERT_FALSE(probe.bands_adjacent()) << "the scene no longer exercises the fallback";
+  }
+  expect_thread_identity(s, disks, 4000, 2);
+  expect_thread_identity(s, disks, 4000, 3);
+}
+
 }  // namespace
 }  // namespace vibrodem
