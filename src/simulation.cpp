@@ -175,12 +175,9 @@ void Simulation::split_work() {
     band_[b] = i;
   }
   thread_band_.assign(static_cast<std::size_t>(threads_) + 1, bands_);
-  chunk_.assign(static_cast<std::size_t>(threads_) + 1, n);
-  for (int t = 0; t <= threads_; ++t) {
-    const int b = static_cast<int>(static_cast<std::int64_t>(t) * bands_ / threads_);
-    thread_band_[static_cast<std::size_t>(t)] = b;
-    chunk_[static_cast<std::size_t>(t)] = band_[static_cast<std::size_t>(b)];
-  }
+  for (int t = 0; t <= threads_; ++t)
+    thread_band_[static_cast<std::size_t>(t)] =
+        static_cast<int>(static_cast<std::int64_t>(t) * bands_ / threads_);
 
   pair_d_.resize(pairs);
   pair_meff_.resize(pairs);
@@ -691,7 +688,7 @@ void Simulation::run_batch(int tid, std::int64_t steps, std::int64_t& done) {
         max_d2 = std::max(max_d2, dx * dx + dz * dz);
       }
     }
-    slot.max_d2 = max_d2;
+    slot.max_d2_by_parity[1] = max_d2;  // read by step 0
     mark_near_walls(thread_band_[t], thread_band_[t + 1], static_cast<double>(step0 + 1) * dt);
   }
   // One step: a barrier (every drift of the previous step is done, and its largest
@@ -708,7 +705,6 @@ void Simulation::run_batch(int tid, std::int64_t steps, std::int64_t& done) {
       spin_until([&] { return flag.load(std::memory_order_acquire) >= seq; });
     }
   };
-  slot.max_d2_by_parity[1] = slot.max_d2;
   for (std::int64_t s = 0; s < steps; ++s) {
     barrier_.wait(sense);
     if (any_fault(&ThreadSlot::disk_fault) || any_fault(&ThreadSlot::pair_fault)) {
@@ -758,7 +754,6 @@ void Simulation::run_batch(int tid, std::int64_t steps, std::int64_t& done) {
     }
     if (b_first == b_last) pipeline_[t].pairs_done.store(seq, std::memory_order_release);
     slot.max_d2_by_parity[write] = max_d2;
-    slot.max_d2 = max_d2;
     if (friction_) {
       q ^= 1;
       ++tick;
@@ -788,11 +783,7 @@ void Simulation::advance(std::int64_t steps) {
     advance_gear(steps);
     return;
   }
-  for (auto& slot : slots_) {
-    const double d2 = slot.max_d2;
-    slot = ThreadSlot{};
-    slot.max_d2 = d2;
-  }
+  for (auto& slot : slots_) slot = ThreadSlot{};
   for (auto& flag : pipeline_) flag.pairs_done.store(0, std::memory_order_relaxed);
   barrier_.reset(threads_);  // each thread's sense starts false in run_batch
   std::int64_t done = 0;

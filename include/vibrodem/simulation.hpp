@@ -156,9 +156,8 @@ class Simulation {
 
   struct alignas(64) ThreadSlot {
     Fault pair_fault, disk_fault;
-    double max_d2 = 0.0;  // largest squared displacement since the list build, last step
-    // The same by step parity: step s writes [s & 1] while the others may still read
-    // [(s - 1) & 1] at the start of step s.
+    // Largest squared displacement since the list build, by step parity: step s
+    // writes [s & 1] while the others may still read [(s - 1) & 1] at its start.
     double max_d2_by_parity[2] = {0.0, 0.0};
   };
   std::vector<ThreadSlot> slots_;
@@ -168,7 +167,6 @@ class Simulation {
   };
   std::vector<PipelineFlag> pipeline_;
   bool adjacent_ = true;            // every pair crossing a band edge ends in the next band
-  std::vector<std::size_t> chunk_;  // disks of thread t: chunk_[t] .. chunk_[t+1] (whole bands)
   std::vector<int> thread_band_;    // bands of thread t: thread_band_[t] .. [t+1]
   SpinBarrier barrier_;
   std::vector<double> scratch_d_;
