@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "vibrodem/initial_state.hpp"
+#include "pair_gather.hpp"
 
 namespace vibrodem {
 
@@ -97,9 +98,14 @@ void Simulation::init(const std::vector<DiskSpec>& disks) {
   bands_ = band_count(n);
   pair_d_.reserve(4 * n);
   pair_meff_.reserve(4 * n);
-  touching_.reserve(4 * n + kLanes);
-  for (auto& out : contact_out_) out.reserve(4 * n + kLanes);
-  for (auto& out : contact_ends_) out.reserve(4 * n + kLanes);
+  pair_ra_.reserve(4 * n);
+  pair_rc_.reserve(4 * n);
+  xz_.assign(2 * n, 0.0);
+  vw_.assign(4 * n, 0.0);
+  // A band holds about 2.8 pairs per disk; room for three times that before a rebuild
+  // would have to grow a batch.
+  batch_.assign(static_cast<std::size_t>(threads_), ContactBatch{});
+  for (auto& batch : batch_) batch.reserve(8 * n / static_cast<std::size_t>(bands_) + 64);
   cross_.reserve(4 * n);
   cross_force_.reserve(n);
   cross_in_.reserve(n);
@@ -129,6 +135,7 @@ void Simulation::rebuild_impl(bool resort, int q, std::uint32_t tick) {
   if (resort) {
     cells_.build(p_.x.data(), p_.z.data(), n);
     p_.permute(cells_.order(), scratch_d_, scratch_i_, scratch_u8_);
+    sync_mirror(0, n);
     rebuilds_since_resort_ = 0;
   }
   list_.build(p_.x.data(), p_.z.data(), p_.radius.data(), n, skin_, cells_);
@@ -181,11 +188,12 @@ void Simulation::split_work() {
 
   pair_d_.resize(pairs);
   pair_meff_.resize(pairs);
-  touching_.resize(pairs + kLanes);
-  touch_flag_.resize(pairs + 8);
-  for (auto& sep : pair_sep_) sep.resize(pairs);
-  for (auto& out : contact_out_) out.resize(pairs + kLanes);
-  for (auto& out : contact_ends_) out.resize(pairs + kLanes);
+  pair_ra_.resize(pairs);
+  pair_rc_.resize(pairs);
+  std::size_t band_pairs = 0;
+  for (std::size_t b = 0; b < k; ++b)
+    band_pairs = std::max(band_pairs, static_cast<std::size_t>(half[band_[b + 1]] - half[band_[b]]));
+  for (auto& batch : batch_) batch.resize(band_pairs);
   cross_.assign(pairs, -1);
   cross_band_.assign(k + 1, 0);
   cross_in_start_.assign(n + 1, 0);
@@ -197,6 +205,8 @@ void Simulation::split_work() {
          p < static_cast<std::size_t>(half[band_[b + 1]]); ++p) {
       const auto a = static_cast<std::size_t>(first[p]), c = static_cast<std::size_t>(second[p]);
       pair_d_[p] = p_.radius[a] + p_.radius[c];
+      pair_ra_[p] = p_.radius[a];
+      pair_rc_[p] = p_.radius[c];
       pair_meff_[p] = 1.0 / (p_.inv_mass[a] + p_.inv_mass[c]);
       if (c >= band_[b + 1]) {
         if (b + 2 <= k && c >= band_[std::min(b + 2, k)]) adjacent_ = false;
@@ -234,31 +244,25 @@ void Simulation::split_work() {
 // pair writes its spring, into the buffer of the next parity, stamped with the tick
 // it is valid for, so pairs out of contact write nothing.
 template <bool kFriction, bool kCommit>
-void Simulation::pair_forces(int b0, int b1, int q, std::uint32_t tick, Fault& fault) noexcept {
+void Simulation::pair_forces(int b0, int b1, int q, std::uint32_t tick, ContactBatch& batch,
+                             Fault& fault) noexcept {
   const double dt = dt_, max_overlap = max_overlap_, g = gravity_;
   const LinearSpringDashpot pm = pair_model_;
-  const double* __restrict x = p_.x.data();
-  const double* __restrict z = p_.z.data();
-  const double* __restrict vx = p_.vx.data();
-  const double* __restrict vz = p_.vz.data();
-  const double* __restrict om = p_.omega.data();
-  const double* __restrict rad = p_.radius.data();
   const double* __restrict mass = p_.mass.data();
   const std::int32_t* __restrict id = p_.id.data();
   double* __restrict fx = p_.fx.data();
   double* __restrict fz = p_.fz.data();
   double* __restrict tq = p_.torque.data();
   const std::int32_t* __restrict half = list_.half_start().data();
-  const std::int32_t* __restrict first = list_.first().data();
-  const std::int32_t* __restrict second = list_.second().data();
-  const double* __restrict pair_d = pair_d_.data();
-  const double* __restrict pair_meff = pair_meff_.data();
   const std::int32_t* __restrict cross = cross_.data();
   CrossForce* __restrict cf_out = cross_force_.data();
-  const double* __restrict xi_old = xi_[q].data();
-  const std::uint32_t* __restrict stamp_old = stamp_[q].data();
   double* __restrict xi_new = xi_[q ^ 1].data();
   std::uint32_t* __restrict stamp_new = stamp_[q ^ 1].data();
+  const gather::PairColumns columns{list_.first().data(), list_.second().data(),
+                                    pair_d_.data(),       pair_meff_.data(),
+                                    pair_ra_.data(),      pair_rc_.data(),
+                                    xi_[q].data(),        stamp_[q].data(),
+                                    tick};
 
   for (int b = b0; b < b1; ++b) {
     const std::size_t lo = band_[static_cast<std::size_t>(b)];
@@ -271,155 +275,101 @@ void Simulation::pair_forces(int b0, int b1, int q, std::uint32_t tick, Fault& f
       fz[i] = -g * mass[i];
       if constexpr (kFriction) tq[i] = 0.0;
     }
-    // Stage 1: which of the band's pairs touch, without a branch (most do not in
-    // flight, most do in the packed bed, and which ones is not predictable).
+    // Stage 1: which of the band's pairs touch, without a branch per pair (most do not
+    // in flight, most do in the packed bed, and which ones is not predictable); the
+    // touching ones are gathered into the batch with their relative kinematics.
     const auto p0 = static_cast<std::size_t>(half[lo]), p1 = static_cast<std::size_t>(half[hi]);
-    std::int32_t* __restrict touching = touching_.data() + p0;
-    std::uint8_t* __restrict touch = touch_flag_.data();
-    double* __restrict sep_x = pair_sep_[0].data();
-    double* __restrict sep_z = pair_sep_[1].data();
+    const std::size_t m = gather::touching_pairs<kFriction>(columns, xz_.data(), p0, p1, batch);
+    const std::size_t m_pad = gather::pad(batch, m, kFriction);
+    gather::relative_velocities<kFriction>(vw_.data(), m_pad, batch);
+    // Stage 2: the contact law, lane-parallel over contiguous columns (no branches, no
+    // stores to the disks), into per-contact results.
+    {
+      const double* __restrict in_rx = batch.rx.data();
+      const double* __restrict in_rz = batch.rz.data();
+      const double* __restrict in_d = batch.d.data();
+      const double* __restrict in_meff = batch.m_eff.data();
+      const double* __restrict in_ra = batch.r_a.data();
+      const double* __restrict in_rc = batch.r_c.data();
+      const double* __restrict in_xi = batch.spring.data();
+      const double* __restrict in_dvx = batch.dvx.data();
+      const double* __restrict in_dvz = batch.dvz.data();
+      const double* __restrict in_spin = batch.spin.data();
+      double* __restrict out_px = batch.px.data();
+      double* __restrict out_pz = batch.pz.data();
+      double* __restrict out_ta = batch.ta.data();
+      double* __restrict out_tc = batch.tc.data();
+      double* __restrict out_xi = batch.spring_new.data();
+      double* __restrict out_ov = batch.overlap.data();
 #pragma omp simd
-    for (std::size_t p = p0; p < p1; ++p) {
-      const auto a = static_cast<std::size_t>(first[p]), c = static_cast<std::size_t>(second[p]);
-      const double rx = x[a] - x[c], rz = z[a] - z[c], d = pair_d[p];
-      sep_x[p] = rx;
-      sep_z[p] = rz;
-      touch[p] = (rx * rx + rz * rz < d * d) ? 1 : 0;
-    }
-    // Compaction, skipping runs of eight pairs none of which touches (the flight).
-    std::size_t m = 0, p = p0;
-    for (; p + 8 <= p1; p += 8) {
-      std::uint64_t word;
-      std::memcpy(&word, touch + p, sizeof word);
-      if (word == 0) continue;
-      for (std::size_t q8 = p; q8 < p + 8; ++q8) {
-        touching[m] = static_cast<std::int32_t>(q8);
-        m += touch[q8];
+      for (std::size_t k = 0; k < m_pad; ++k) {
+        const double rx = in_rx[k], rz = in_rz[k], d = in_d[k];
+        const double r = std::sqrt(rx * rx + rz * rz), inv_r = 1.0 / r;
+        ContactGeometry geo;
+        geo.nx = rx * inv_r;
+        geo.nz = rz * inv_r;
+        geo.delta = d - r;
+        const double dvx = in_dvx[k], dvz = in_dvz[k];
+        geo.v_n = dvx * geo.nx + dvz * geo.nz;
+        geo.m_eff = in_meff[k];
+        double f_n, f_t = 0.0, spring = 0.0, ra = 0.0, rc = 0.0;
+        if constexpr (kFriction) {
+          ra = in_ra[k];
+          rc = in_rc[k];
+          geo.v_t = -dvx * geo.nz + dvz * geo.nx - in_spin[k];
+          spring = in_xi[k];
+          const ContactForce cf = pm.evaluate(geo, spring, dt);
+          f_n = cf.f_n;
+          f_t = cf.f_t;
+        } else {
+          f_n = pm.normal(geo);
+        }
+        out_px[k] = f_n * geo.nx - f_t * geo.nz;
+        out_pz[k] = f_n * geo.nz + f_t * geo.nx;
+        out_ta[k] = ra * f_t;
+        out_tc[k] = rc * f_t;
+        out_xi[k] = spring;
+        // The overlap relative to the contact distance where it breaks safety.max_overlap.
+        out_ov[k] = geo.delta > max_overlap * d ? geo.delta / d : 0.0;
       }
-    }
-    for (; p < p1; ++p) {
-      touching[m] = static_cast<std::int32_t>(p);
-      m += touch[p];
-    }
-    // Stage 2: the contact law, lane-parallel (no branches, no stores to the disks),
-    // into per-contact results. When most of the band's pairs touch (the packed bed)
-    // it runs over all of them, reading the pair columns contiguously, and the results
-    // of the pairs apart are not used; otherwise over the compacted list, padded to
-    // whole SIMD widths with its last pair. Either way a touching pair's result is the
-    // same arithmetic on the same numbers.
-    const bool dense = 4 * m > 3 * (p1 - p0);
-    double* __restrict out_px = contact_out_[0].data() + p0;
-    double* __restrict out_pz = contact_out_[1].data() + p0;
-    double* __restrict out_ta = contact_out_[2].data() + p0;
-    double* __restrict out_tc = contact_out_[3].data() + p0;
-    double* __restrict out_xi = contact_out_[4].data() + p0;
-    double* __restrict out_ov = contact_out_[5].data() + p0;
-    std::int32_t* __restrict out_a = contact_ends_[0].data() + p0;
-    std::int32_t* __restrict out_c = contact_ends_[1].data() + p0;
-    const auto contact_law = [&](std::size_t k, std::size_t p) __attribute__((always_inline)) {
-      const std::int32_t ia = first[p], ic = second[p];
-      const auto a = static_cast<std::size_t>(ia), c = static_cast<std::size_t>(ic);
-      const double rx = sep_x[p], rz = sep_z[p], d = pair_d[p];
-      const double r = std::sqrt(rx * rx + rz * rz), inv_r = 1.0 / r;
-      ContactGeometry geo;
-      geo.nx = rx * inv_r;
-      geo.nz = rz * inv_r;
-      geo.delta = d - r;
-      const double dvx = vx[a] - vx[c], dvz = vz[a] - vz[c];
-      geo.v_n = dvx * geo.nx + dvz * geo.nz;
-      geo.m_eff = pair_meff[p];
-      double f_n, f_t = 0.0, spring = 0.0, ra = 0.0, rc = 0.0;
-      if constexpr (kFriction) {
-        ra = rad[a];
-        rc = rad[c];
-        geo.v_t = -dvx * geo.nz + dvz * geo.nx - (ra * om[a] + rc * om[c]);
-        spring = stamp_old[p] == tick ? xi_old[p] : 0.0;
-        const ContactForce cf = pm.evaluate(geo, spring, dt);
-        f_n = cf.f_n;
-        f_t = cf.f_t;
-      } else {
-        f_n = pm.normal(geo);
-      }
-      out_px[k] = f_n * geo.nx - f_t * geo.nz;
-      out_pz[k] = f_n * geo.nz + f_t * geo.nx;
-      out_ta[k] = ra * f_t;
-      out_tc[k] = rc * f_t;
-      out_xi[k] = spring;
-      // The overlap relative to the contact distance where it breaks safety.max_overlap.
-      out_ov[k] = geo.delta > max_overlap * d ? geo.delta / d : 0.0;
-      out_a[k] = ia;
-      out_c[k] = ic;
-    };
-    if (dense) {
-#pragma omp simd
-      for (std::size_t k = 0; k < p1 - p0; ++k) contact_law(k, p0 + k);
-    } else {
-      const std::size_t m_pad = m == 0 ? 0 : (m + kLanes - 1) / kLanes * kLanes;
-      for (std::size_t k = m; k < m_pad; ++k) touching[k] = touching[m - 1];
-#pragma omp simd
-      for (std::size_t k = 0; k < m_pad; ++k) contact_law(k, static_cast<std::size_t>(touching[k]));
     }
     // Stage 3: add the results to the disks in pair order, keep the springs.
-    if (dense) {
-      // A disk's shares as a pair's second disk all come from earlier rows, so adding
-      // every second disk's share first and then each row's first-disk shares as one
-      // running sum keeps every disk's order of additions (adding 0.0 for a pair apart
-      // changes no bit).
-      for (std::size_t k = 0; k < m; ++k) {
-        const auto p = static_cast<std::size_t>(touching[k]);
-        const std::size_t j = p - p0;
-        const auto a = static_cast<std::size_t>(out_a[j]), c = static_cast<std::size_t>(out_c[j]);
-        if (out_ov[j] > 0.0) record(fault, Fault::kOverlap, id[a], out_ov[j]);
-        if constexpr (kFriction && kCommit) {
-          xi_new[p] = out_xi[j];
-          stamp_new[p] = tick + 1;
-        }
-        if (c < hi) {
-          fx[c] -= out_px[j];
-          fz[c] -= out_pz[j];
-          if constexpr (kFriction) tq[c] -= out_tc[j];
-        } else {
-          cf_out[cross[p]] = CrossForce{-out_px[j], -out_pz[j], kFriction ? -out_tc[j] : 0.0};
-        }
-      }
-      for (std::size_t a = lo; a < hi; ++a) {
-        double f_x = fx[a], f_z = fz[a], t_a = kFriction ? tq[a] : 0.0;
-        const auto pe = static_cast<std::size_t>(half[a + 1]);
-        for (auto p = static_cast<std::size_t>(half[a]); p < pe; ++p) {
-          const bool on = touch[p] != 0;
-          const std::size_t j = p - p0;
-          f_x += on ? out_px[j] : 0.0;
-          f_z += on ? out_pz[j] : 0.0;
-          if constexpr (kFriction) t_a -= on ? out_ta[j] : 0.0;
-        }
-        fx[a] = f_x;
-        fz[a] = f_z;
-        if constexpr (kFriction) tq[a] = t_a;
-      }
-      continue;
-    }
+    const std::int32_t* __restrict in_p = batch.pair.data();
+    const std::int32_t* __restrict in_a = batch.a.data();
+    const std::int32_t* __restrict in_c = batch.c.data();
     for (std::size_t k = 0; k < m; ++k) {
-      const auto p = static_cast<std::size_t>(touching[k]);
-      const auto a = static_cast<std::size_t>(out_a[k]), c = static_cast<std::size_t>(out_c[k]);
-      if (out_ov[k] > 0.0) record(fault, Fault::kOverlap, id[a], out_ov[k]);
-      const double px = out_px[k], pz = out_pz[k];
+      const auto p = static_cast<std::size_t>(in_p[k]);
+      const auto a = static_cast<std::size_t>(in_a[k]), c = static_cast<std::size_t>(in_c[k]);
+      if (batch.overlap[k] > 0.0) record(fault, Fault::kOverlap, id[a], batch.overlap[k]);
+      const double px = batch.px[k], pz = batch.pz[k];
       fx[a] += px;
       fz[a] += pz;
       if constexpr (kFriction) {
-        tq[a] -= out_ta[k];
+        tq[a] -= batch.ta[k];
         if constexpr (kCommit) {
-          xi_new[p] = out_xi[k];
+          xi_new[p] = batch.spring_new[k];
           stamp_new[p] = tick + 1;
         }
       }
       if (c < hi) {
         fx[c] -= px;
         fz[c] -= pz;
-        if constexpr (kFriction) tq[c] -= out_tc[k];
+        if constexpr (kFriction) tq[c] -= batch.tc[k];
       } else {
-        cf_out[cross[p]] = CrossForce{-px, -pz, kFriction ? -out_tc[k] : 0.0};
+        cf_out[cross[p]] = CrossForce{-px, -pz, kFriction ? -batch.tc[k] : 0.0};
       }
     }
+  }
+}
+
+void Simulation::sync_mirror(std::size_t lo, std::size_t hi) noexcept {
+  for (std::size_t i = lo; i < hi; ++i) {
+    xz_[2 * i] = p_.x[i];
+    xz_[2 * i + 1] = p_.z[i];
+    vw_[4 * i] = p_.vx[i];
+    vw_[4 * i + 1] = p_.vz[i];
+    vw_[4 * i + 2] = p_.radius[i] * p_.omega[i];
+    vw_[4 * i + 3] = p_.radius[i];
   }
 }
 
@@ -481,6 +431,8 @@ void Simulation::disk_forces(int b0, int b1, double time, double next_time, Faul
   double* __restrict tq = p_.torque.data();
   double* wall_xi[4] = {p_.wall_xi[0].data(), p_.wall_xi[1].data(), p_.wall_xi[2].data(),
                         p_.wall_xi[3].data()};
+  double* __restrict mxz = xz_.data();
+  double* __restrict mvw = vw_.data();
   const std::int32_t* __restrict in_start = cross_in_start_.data();
   const std::int32_t* __restrict in = cross_in_.data();
   const CrossForce* __restrict cf_in = cross_force_.data();
@@ -586,6 +538,11 @@ void Simulation::disk_forces(int b0, int b1, double time, double next_time, Faul
         const double nx = x[i] + ux * dt, nz = z[i] + uz * dt;
         x[i] = nx;
         z[i] = nz;
+        mxz[2 * i] = nx;
+        mxz[2 * i + 1] = nz;
+        mvw[4 * i] = ux;
+        mvw[4 * i + 1] = uz;
+        if constexpr (kFriction) mvw[4 * i + 2] = rad[i] * om[i];
         const double dx = nx - x0[i], dz = nz - z0[i];
         const double d2 = dx * dx + dz * dz;
         worst = d2 > worst ? d2 : worst;
@@ -614,19 +571,20 @@ void Simulation::disk_pass(int kicks, int b0, int b1, double time, double next_t
 void Simulation::evaluate_all_forces(bool commit) {
   Fault fault;
   double unused = 0.0;
+  sync_mirror(0, p_.size());
   mark_near_walls(0, bands_, time_);
   if (friction_) {
     if (commit) {
-      pair_forces<true, true>(0, bands_, parity_, tick_, fault);
+      pair_forces<true, true>(0, bands_, parity_, tick_, batch_[0], fault);
       disk_forces<true, true, 0>(0, bands_, time_, time_, fault, unused);
       parity_ ^= 1;
       ++tick_;
     } else {
-      pair_forces<true, false>(0, bands_, parity_, tick_, fault);
+      pair_forces<true, false>(0, bands_, parity_, tick_, batch_[0], fault);
       disk_forces<true, false, 0>(0, bands_, time_, time_, fault, unused);
     }
   } else {
-    pair_forces<false, false>(0, bands_, parity_, tick_, fault);
+    pair_forces<false, false>(0, bands_, parity_, tick_, batch_[0], fault);
     disk_forces<false, false, 0>(0, bands_, time_, time_, fault, unused);
   }
   if (fault.kind != Fault::kNone) raise(fault);
@@ -655,6 +613,7 @@ void Simulation::run_batch(int tid, std::int64_t steps, std::int64_t& done) {
   const double* __restrict inv_i = p_.inv_inertia.data();
   const double limit = 0.25 * skin_ * skin_;
   ThreadSlot& slot = slots_[static_cast<std::size_t>(tid)];
+  ContactBatch& batch = batch_[static_cast<std::size_t>(tid)];
   bool sense = false;
   const std::int64_t step0 = step_;
   int q = parity_;
@@ -688,6 +647,8 @@ void Simulation::run_batch(int tid, std::int64_t steps, std::int64_t& done) {
         max_d2 = std::max(max_d2, dx * dx + dz * dz);
       }
     }
+    sync_mirror(band_[static_cast<std::size_t>(thread_band_[t])],
+                band_[static_cast<std::size_t>(thread_band_[t + 1])]);
     slot.max_d2_by_parity[1] = max_d2;  // read by step 0
     mark_near_walls(thread_band_[t], thread_band_[t + 1], static_cast<double>(step0 + 1) * dt);
   }
@@ -731,9 +692,9 @@ void Simulation::run_batch(int tid, std::int64_t steps, std::int64_t& done) {
     double max_d2 = 0.0;
     const auto pairs = [&](int b) {
       if (friction_)
-        pair_forces<true, true>(b, b + 1, q, tick, slot.pair_fault);
+        pair_forces<true, true>(b, b + 1, q, tick, batch, slot.pair_fault);
       else
-        pair_forces<false, false>(b, b + 1, q, tick, slot.pair_fault);
+        pair_forces<false, false>(b, b + 1, q, tick, batch, slot.pair_fault);
     };
     const auto disks = [&](int b) {
       if (friction_)
@@ -920,21 +881,21 @@ double Simulation::potential_energy() const {
 }
 
 std::size_t Simulation::bytes() const noexcept {
+  std::size_t batch_bytes = 0;
+  for (const auto& batch : batch_) batch_bytes += sizeof(ContactBatch) + batch.bytes();
   return p_.bytes() + cells_.bytes() + list_.bytes() + history_.bytes() +
          (xi_[0].capacity() + xi_[1].capacity()) * sizeof(double) +
          (stamp_[0].capacity() + stamp_[1].capacity()) * sizeof(std::uint32_t) +
          (pair_d_.capacity() + pair_meff_.capacity()) * sizeof(double) +
-         (cross_.capacity() + touching_.capacity()) * sizeof(std::int32_t) +
-         (sizeof contact_out_ / sizeof contact_out_[0]) * contact_out_[0].capacity() *
-             sizeof(double) +
-         2 * pair_sep_[0].capacity() * sizeof(double) + touch_flag_.capacity() +
-         2 * contact_ends_[0].capacity() * sizeof(std::int32_t) +
+         (pair_ra_.capacity() + pair_rc_.capacity()) * sizeof(double) +
+         cross_.capacity() * sizeof(std::int32_t) +
+         (xz_.capacity() + vw_.capacity()) * sizeof(double) +
          pipeline_.capacity() * sizeof(PipelineFlag) +
          (band_.capacity() + cross_band_.capacity() + recv_band_.capacity()) * sizeof(std::size_t) +
          cross_force_.capacity() * sizeof(CrossForce) +
          (cross_in_.capacity() + cross_in_start_.capacity() + recv_.capacity()) *
              sizeof(std::int32_t) +
-         slots_.capacity() * sizeof(ThreadSlot);
+         slots_.capacity() * sizeof(ThreadSlot) + batch_bytes;
 }
 
 }  // namespace vibrodem

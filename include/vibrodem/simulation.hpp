@@ -7,7 +7,9 @@
 #include <string>
 #include <vector>
 
+#include "vibrodem/aligned.hpp"
 #include "vibrodem/cell_list.hpp"
+#include "vibrodem/contact_batch.hpp"
 #include "vibrodem/contact_history.hpp"
 #include "vibrodem/contact_model.hpp"
 #include "vibrodem/neighbor_list.hpp"
@@ -88,7 +90,10 @@ class Simulation {
   // One thread's share of a batch of steps inside the persistent parallel region.
   void run_batch(int tid, std::int64_t steps, std::int64_t& done);
   template <bool kFriction, bool kCommit>
-  void pair_forces(int b0, int b1, int q, std::uint32_t tick, Fault& fault) noexcept;
+  void pair_forces(int b0, int b1, int q, std::uint32_t tick, ContactBatch& batch,
+                   Fault& fault) noexcept;
+  // Copies slots lo .. hi of the particle columns into the mirrors xz_ and vw_.
+  void sync_mirror(std::size_t lo, std::size_t hi) noexcept;
   // kKicks: 0 = forces only; 1 = then v += a dt and drift (semi-implicit Euler);
   // 2 = then two half kicks (closing this step, opening the next) and drift (Verlet).
   template <bool kFriction, bool kCommit, int kKicks>
@@ -144,15 +149,14 @@ class Simulation {
   std::vector<std::size_t> recv_band_;        // those of band b: recv_band_[b] .. [b+1]
   std::vector<double> pair_d_;                // contact distance R_a + R_c of pair p
   std::vector<double> pair_meff_;             // m_a m_c / (m_a + m_c) of pair p
-  std::vector<std::int32_t> touching_;        // pairs in contact this step, per band's pair range
-  std::vector<std::uint8_t> touch_flag_;      // 1 where pair p touches this step
-  std::vector<double> pair_sep_[2];           // r_a - r_c of pair p this step (x, z)
-  // Per touching pair of a step, in each band's pair range: force on the first disk
-  // (x, z), torques R_a f_t and R_c f_t, new spring, overlap / d where it breaks
-  // safety.max_overlap (else 0); and the pair's two slots.
-  static constexpr std::size_t kLanes = 8;
-  std::vector<double> contact_out_[6];
-  std::vector<std::int32_t> contact_ends_[2];
+  std::vector<double> pair_ra_, pair_rc_;     // R_a and R_c of pair p
+  // Mirrors of the particle columns, interleaved per slot for the pair pass's vector
+  // loads (src/pair_gather.hpp): (x, z) and (vx, vz, R w, R). Kept in step with the
+  // columns by the disk pass's drift, the opening kick of a batch, every re-sort and
+  // evaluate_all_forces (sync_mirror); nothing else reads them.
+  AlignedVector<double> xz_, vw_;
+  // Per thread: its band's touching pairs of the step, gathered for the contact law.
+  std::vector<ContactBatch> batch_;
 
   struct alignas(64) ThreadSlot {
     Fault pair_fault, disk_fault;

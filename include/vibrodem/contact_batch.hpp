@@ -1,0 +1,53 @@
+// ContactBatch: the touching pairs of one band in one time step, gathered into contiguous
+// columns so that the contact law runs lane-parallel without indexed loads
+// (src/pair_gather.hpp fills it; Simulation::pair_forces evaluates and scatters it).
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+namespace vibrodem {
+
+struct ContactBatch {
+  // The batch is padded to whole vectors of this many pairs with copies of its last pair.
+  static constexpr std::size_t kLanes = 8;
+
+  std::vector<std::uint8_t> touch;  // per pair of the band: 1 where it touches (portable path)
+  std::vector<std::int32_t> pair, a, c;  // list index and the two storage slots
+  std::vector<double> rx, rz;            // r_a - r_c
+  std::vector<double> d, m_eff, r_a, r_c;
+  std::vector<double> spring;            // tangential spring valid for this step (else 0)
+  std::vector<double> dvx, dvz;          // v_a - v_c
+  std::vector<double> spin;              // R_a w_a + R_c w_c
+  // Results: force on the first disk (x, z), torques R_a f_t and R_c f_t, new spring,
+  // and the overlap / d where it breaks safety.max_overlap (else 0).
+  std::vector<double> px, pz, ta, tc, spring_new, overlap;
+
+  // Room for a band of up to `pairs` pairs (the vector stores may write a whole vector
+  // past the last pair).
+  void reserve(std::size_t pairs) {
+    for (auto* v : int_columns()) v->reserve(pairs + 2 * kLanes);
+    for (auto* v : double_columns()) v->reserve(pairs + 2 * kLanes);
+    touch.reserve(pairs + 2 * kLanes);
+  }
+  void resize(std::size_t pairs) {
+    for (auto* v : int_columns()) v->resize(pairs + 2 * kLanes);
+    for (auto* v : double_columns()) v->resize(pairs + 2 * kLanes);
+    touch.resize(pairs + 2 * kLanes);
+  }
+  std::size_t bytes() const noexcept {
+    return touch.capacity() + pair.capacity() * 3 * sizeof(std::int32_t) +
+           rx.capacity() * 16 * sizeof(double);
+  }
+
+ private:
+  std::array<std::vector<std::int32_t>*, 3> int_columns() { return {&pair, &a, &c}; }
+  std::array<std::vector<double>*, 16> double_columns() {
+    return {&rx, &rz, &d,   &m_eff, &r_a, &r_c,        &spring, &dvx,
+            &dvz, &spin, &px, &pz,   &ta,  &tc, &spring_new, &overlap};
+  }
+};
+
+}  // namespace vibrodem

@@ -1,0 +1,231 @@
+// Gathering one band's touching pairs into a ContactBatch (internal to the kernel).
+//
+// The disks' kinematics are read from two interleaved mirrors of the particle columns
+// that the kernel keeps in step with them: (x, z) per slot, and (vx, vz, R w, R) per
+// slot. Building vectors from 16- and 32-byte loads of these records plus permutes is
+// much cheaper on these machines than hardware gathers from the separate columns
+// (PERF_NOTES.md). With AVX-512 (F, VL, BW, DQ) the loads and the compaction are
+// written with intrinsics; otherwise a portable version computes the same quantities
+// from the same records.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <cstring>
+
+#if defined(__AVX512F__) && defined(__AVX512VL__) && defined(__AVX512BW__) && \
+    defined(__AVX512DQ__)
+#define VIBRODEM_AVX512_GATHER 1
+#include <immintrin.h>
+#else
+#define VIBRODEM_AVX512_GATHER 0
+#endif
+
+#include "vibrodem/contact_batch.hpp"
+
+namespace vibrodem::gather {
+
+// The neighbour list's pair columns and the springs of this step.
+struct PairColumns {
+  const std::int32_t* first;
+  const std::int32_t* second;
+  const double* d;      // R_a + R_c
+  const double* m_eff;  // m_a m_c / (m_a + m_c)
+  const double* r_a;
+  const double* r_c;
+  const double* spring;          // spring buffer of this step's parity
+  const std::uint32_t* stamp;    // tick each spring is valid for
+  std::uint32_t tick;
+};
+
+// Pads the batch from m to whole vectors with copies of pair m - 1; returns the padded size.
+inline std::size_t pad(ContactBatch& b, std::size_t m, bool friction) {
+  if (m == 0) return 0;
+  const std::size_t m_pad = (m + ContactBatch::kLanes - 1) / ContactBatch::kLanes * ContactBatch::kLanes;
+  for (std::size_t k = m; k < m_pad; ++k) {
+    b.pair[k] = b.pair[m - 1];
+    b.a[k] = b.a[m - 1];
+    b.c[k] = b.c[m - 1];
+    b.rx[k] = b.rx[m - 1];
+    b.rz[k] = b.rz[m - 1];
+    b.d[k] = b.d[m - 1];
+    b.m_eff[k] = b.m_eff[m - 1];
+    if (friction) {
+      b.r_a[k] = b.r_a[m - 1];
+      b.r_c[k] = b.r_c[m - 1];
+      b.spring[k] = b.spring[m - 1];
+    }
+  }
+  return m_pad;
+}
+
+#if VIBRODEM_AVX512_GATHER
+
+// Four 16-byte records xz[2 i[0..3]] as one vector.
+inline __m512d load4x2(const double* xz, const std::int32_t* i) {
+  __m512d v = _mm512_maskz_loadu_pd(0x03, xz + 2 * i[0]);
+  v = _mm512_insertf64x2(v, _mm_loadu_pd(xz + 2 * i[1]), 1);
+  v = _mm512_insertf64x2(v, _mm_loadu_pd(xz + 2 * i[2]), 2);
+  return _mm512_insertf64x2(v, _mm_loadu_pd(xz + 2 * i[3]), 3);
+}
+// Two 32-byte records vw[4 i[0..1]] as one vector.
+inline __m512d load2x4(const double* vw, const std::int32_t* i) {
+  const __m512d v = _mm512_maskz_loadu_pd(0x0F, vw + 4 * i[0]);
+  return _mm512_maskz_insertf64x4(0xFF, v, _mm256_loadu_pd(vw + 4 * i[1]), 1);
+}
+
+// Stage 1: the distance test of pairs p0 .. p1, compacting the touching ones (with their
+// separation, pair constants and valid spring) into b. Returns their number.
+template <bool kFriction>
+std::size_t touching_pairs(const PairColumns& pc, const double* xz, std::size_t p0,
+                           std::size_t p1, ContactBatch& b) {
+  const __m512i even = _mm512_setr_epi64(0, 2, 4, 6, 8, 10, 12, 14);
+  const __m512i odd = _mm512_setr_epi64(1, 3, 5, 7, 9, 11, 13, 15);
+  const __m256i lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+  const __m256i tick = _mm256_set1_epi32(static_cast<int>(pc.tick));
+  std::size_t m = 0;
+  alignas(32) std::int32_t tail_a[8], tail_c[8];
+  for (std::size_t p = p0; p < p1; p += 8) {
+    const std::size_t n8 = p1 - p < 8 ? p1 - p : 8;
+    const auto live = static_cast<__mmask8>((1u << n8) - 1u);
+    const std::int32_t* ia = pc.first + p;
+    const std::int32_t* ic = pc.second + p;
+    if (n8 < 8) {  // the band's last pairs: repeat the last one in the idle lanes
+      for (std::size_t j = 0; j < 8; ++j) {
+        tail_a[j] = ia[j < n8 ? j : n8 - 1];
+        tail_c[j] = ic[j < n8 ? j : n8 - 1];
+      }
+      ia = tail_a;
+      ic = tail_c;
+    }
+    const __m512d s0 = _mm512_sub_pd(load4x2(xz, ia), load4x2(xz, ic));
+    const __m512d s1 = _mm512_sub_pd(load4x2(xz, ia + 4), load4x2(xz, ic + 4));
+    const __m512d rx = _mm512_permutex2var_pd(s0, even, s1);
+    const __m512d rz = _mm512_permutex2var_pd(s0, odd, s1);
+    const __m512d d = _mm512_maskz_loadu_pd(live, pc.d + p);
+    const __m512d r2 = _mm512_fmadd_pd(rx, rx, _mm512_mul_pd(rz, rz));
+    const __mmask8 on = _mm512_mask_cmp_pd_mask(live, r2, _mm512_mul_pd(d, d), _CMP_LT_OQ);
+    if (on == 0) continue;
+    const auto keep = [&](double* out, __m512d v) {
+      _mm512_storeu_pd(out + m, _mm512_maskz_compress_pd(on, v));
+    };
+    const auto keep_i = [&](std::int32_t* out, __m256i v) {
+      _mm256_storeu_si256(reinterpret_cast<__m256i*>(out + m), _mm256_maskz_compress_epi32(on, v));
+    };
+    keep_i(b.pair.data(), _mm256_add_epi32(_mm256_set1_epi32(static_cast<int>(p)), lane));
+    keep_i(b.a.data(), _mm256_loadu_si256(reinterpret_cast<const __m256i*>(ia)));
+    keep_i(b.c.data(), _mm256_loadu_si256(reinterpret_cast<const __m256i*>(ic)));
+    keep(b.rx.data(), rx);
+    keep(b.rz.data(), rz);
+    keep(b.d.data(), d);
+    keep(b.m_eff.data(), _mm512_maskz_loadu_pd(live, pc.m_eff + p));
+    if constexpr (kFriction) {
+      keep(b.r_a.data(), _mm512_maskz_loadu_pd(live, pc.r_a + p));
+      keep(b.r_c.data(), _mm512_maskz_loadu_pd(live, pc.r_c + p));
+      const __m256i stamp =
+          _mm256_maskz_loadu_epi32(live, reinterpret_cast<const int*>(pc.stamp + p));
+      const __mmask8 valid = _mm256_mask_cmpeq_epi32_mask(live, stamp, tick);
+      keep(b.spring.data(), _mm512_maskz_loadu_pd(valid, pc.spring + p));
+    }
+    m += static_cast<std::size_t>(__builtin_popcount(on));
+  }
+  return m;
+}
+
+// Stage 1b: relative velocity (v_a - v_c) and summed surface speed R_a w_a + R_c w_c
+// of the batch's pairs 0 .. m_pad (a multiple of kLanes).
+template <bool kFriction>
+void relative_velocities(const double* vw, std::size_t m_pad, ContactBatch& b) {
+  const __m512i lo = _mm512_setr_epi64(0, 4, 8, 12, 1, 5, 9, 13);
+  const __m512i hi = _mm512_setr_epi64(2, 6, 10, 14, 3, 7, 11, 15);
+  for (std::size_t k = 0; k < m_pad; k += 8) {
+    const std::int32_t* ia = b.a.data() + k;
+    const std::int32_t* ic = b.c.data() + k;
+    __m512d v[4];  // records of pairs 2j, 2j+1: (dvx, dvz, spin, -)
+    for (int j = 0; j < 4; ++j) {
+      const __m512d ra = load2x4(vw, ia + 2 * j), rc = load2x4(vw, ic + 2 * j);
+      v[j] = _mm512_sub_pd(ra, rc);
+      if constexpr (kFriction) v[j] = _mm512_mask_blend_pd(0x44, v[j], _mm512_add_pd(ra, rc));
+    }
+    const __m512d u0 = _mm512_permutex2var_pd(v[0], lo, v[1]);  // dvx 0-3, dvz 0-3
+    const __m512d u1 = _mm512_permutex2var_pd(v[2], lo, v[3]);  // dvx 4-7, dvz 4-7
+    _mm512_storeu_pd(b.dvx.data() + k, _mm512_maskz_shuffle_f64x2(0xFF, u0, u1, _MM_SHUFFLE(1, 0, 1, 0)));
+    _mm512_storeu_pd(b.dvz.data() + k, _mm512_maskz_shuffle_f64x2(0xFF, u0, u1, _MM_SHUFFLE(3, 2, 3, 2)));
+    if constexpr (kFriction) {
+      const __m512d w0 = _mm512_permutex2var_pd(v[0], hi, v[1]);
+      const __m512d w1 = _mm512_permutex2var_pd(v[2], hi, v[3]);
+      _mm512_storeu_pd(b.spin.data() + k, _mm512_maskz_shuffle_f64x2(0xFF, w0, w1, _MM_SHUFFLE(1, 0, 1, 0)));
+    }
+  }
+}
+
+#else  // portable
+
+template <bool kFriction>
+std::size_t touching_pairs(const PairColumns& pc, const double* xz, std::size_t p0,
+                           std::size_t p1, ContactBatch& b) {
+  std::uint8_t* touch = b.touch.data();
+  const std::int32_t* first = pc.first;
+  const std::int32_t* second = pc.second;
+  const double* pair_d = pc.d;
+#pragma omp simd
+  for (std::size_t p = p0; p < p1; ++p) {
+    const auto a = static_cast<std::size_t>(first[p]), c = static_cast<std::size_t>(second[p]);
+    const double rx = xz[2 * a] - xz[2 * c], rz = xz[2 * a + 1] - xz[2 * c + 1], d = pair_d[p];
+    touch[p - p0] = (rx * rx + rz * rz < d * d) ? 1 : 0;
+  }
+  // Compaction, skipping runs of eight pairs none of which touches (the flight).
+  std::size_t m = 0, j = 0;
+  const std::size_t n = p1 - p0;
+  std::int32_t* pair = b.pair.data();
+  for (; j + 8 <= n; j += 8) {
+    std::uint64_t word;
+    std::memcpy(&word, touch + j, sizeof word);
+    if (word == 0) continue;
+    for (std::size_t q = j; q < j + 8; ++q) {
+      pair[m] = static_cast<std::int32_t>(p0 + q);
+      m += touch[q];
+    }
+  }
+  for (; j < n; ++j) {
+    pair[m] = static_cast<std::int32_t>(p0 + j);
+    m += touch[j];
+  }
+  for (std::size_t k = 0; k < m; ++k) {
+    const auto p = static_cast<std::size_t>(pair[k]);
+    const std::int32_t ia = first[p], ic = second[p];
+    const auto a = static_cast<std::size_t>(ia), c = static_cast<std::size_t>(ic);
+    b.a[k] = ia;
+    b.c[k] = ic;
+    b.rx[k] = xz[2 * a] - xz[2 * c];
+    b.rz[k] = xz[2 * a + 1] - xz[2 * c + 1];
+    b.d[k] = pair_d[p];
+    b.m_eff[k] = pc.m_eff[p];
+    if constexpr (kFriction) {
+      b.r_a[k] = pc.r_a[p];
+      b.r_c[k] = pc.r_c[p];
+      b.spring[k] = pc.stamp[p] == pc.tick ? pc.spring[p] : 0.0;
+    }
+  }
+  return m;
+}
+
+template <bool kFriction>
+void relative_velocities(const double* vw, std::size_t m_pad, ContactBatch& b) {
+  const std::int32_t* ia = b.a.data();
+  const std::int32_t* ic = b.c.data();
+  double* dvx = b.dvx.data();
+  double* dvz = b.dvz.data();
+  double* spin = b.spin.data();
+#pragma omp simd
+  for (std::size_t k = 0; k < m_pad; ++k) {
+    const auto a = static_cast<std::size_t>(ia[k]), c = static_cast<std::size_t>(ic[k]);
+    dvx[k] = vw[4 * a] - vw[4 * c];
+    dvz[k] = vw[4 * a + 1] - vw[4 * c + 1];
+    if constexpr (kFriction) spin[k] = vw[4 * a + 2] + vw[4 * c + 2];
+  }
+}
+
+#endif
+
+}  // namespace vibrodem::gather
