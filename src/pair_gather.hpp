@@ -36,10 +36,14 @@ struct PairColumns {
   const double* spring;          // spring buffer of this step's parity
   const std::uint32_t* stamp;    // tick each spring is valid for
   std::uint32_t tick;
+  double uniform_d;              // d of every pair when all disks are alike (kUniform)
 };
 
 // Pads the batch from m to whole vectors with copies of pair m - 1; returns the padded size.
-inline std::size_t pad(ContactBatch& b, std::size_t m, bool friction) {
+// (kUniform: the pair constants d, m_eff, R_a, R_c are not gathered; they are the same
+// for every pair.)
+template <bool kFriction, bool kUniform>
+std::size_t pad(ContactBatch& b, std::size_t m) {
   if (m == 0) return 0;
   const std::size_t m_pad = (m + ContactBatch::kLanes - 1) / ContactBatch::kLanes * ContactBatch::kLanes;
   for (std::size_t k = m; k < m_pad; ++k) {
@@ -48,11 +52,15 @@ inline std::size_t pad(ContactBatch& b, std::size_t m, bool friction) {
     b.c[k] = b.c[m - 1];
     b.rx[k] = b.rx[m - 1];
     b.rz[k] = b.rz[m - 1];
-    b.d[k] = b.d[m - 1];
-    b.m_eff[k] = b.m_eff[m - 1];
-    if (friction) {
-      b.r_a[k] = b.r_a[m - 1];
-      b.r_c[k] = b.r_c[m - 1];
+    if constexpr (!kUniform) {
+      b.d[k] = b.d[m - 1];
+      b.m_eff[k] = b.m_eff[m - 1];
+    }
+    if constexpr (kFriction) {
+      if constexpr (!kUniform) {
+        b.r_a[k] = b.r_a[m - 1];
+        b.r_c[k] = b.r_c[m - 1];
+      }
       b.spring[k] = b.spring[m - 1];
     }
   }
@@ -76,7 +84,7 @@ inline __m512d load2x4(const double* vw, const std::int32_t* i) {
 
 // Stage 1: the distance test of pairs p0 .. p1, compacting the touching ones (with their
 // separation, pair constants and valid spring) into b. Returns their number.
-template <bool kFriction>
+template <bool kFriction, bool kUniform>
 std::size_t touching_pairs(const PairColumns& pc, const double* xz, std::size_t p0,
                            std::size_t p1, ContactBatch& b) {
   const __m512i even = _mm512_setr_epi64(0, 2, 4, 6, 8, 10, 12, 14);
@@ -102,7 +110,8 @@ std::size_t touching_pairs(const PairColumns& pc, const double* xz, std::size_t 
     const __m512d s1 = _mm512_sub_pd(load4x2(xz, ia + 4), load4x2(xz, ic + 4));
     const __m512d rx = _mm512_permutex2var_pd(s0, even, s1);
     const __m512d rz = _mm512_permutex2var_pd(s0, odd, s1);
-    const __m512d d = _mm512_maskz_loadu_pd(live, pc.d + p);
+    const __m512d d =
+        kUniform ? _mm512_set1_pd(pc.uniform_d) : _mm512_maskz_loadu_pd(live, pc.d + p);
     const __m512d r2 = _mm512_fmadd_pd(rx, rx, _mm512_mul_pd(rz, rz));
     const __mmask8 on = _mm512_mask_cmp_pd_mask(live, r2, _mm512_mul_pd(d, d), _CMP_LT_OQ);
     if (on == 0) continue;
@@ -117,11 +126,15 @@ std::size_t touching_pairs(const PairColumns& pc, const double* xz, std::size_t 
     keep_i(b.c.data(), _mm256_loadu_si256(reinterpret_cast<const __m256i*>(ic)));
     keep(b.rx.data(), rx);
     keep(b.rz.data(), rz);
-    keep(b.d.data(), d);
-    keep(b.m_eff.data(), _mm512_maskz_loadu_pd(live, pc.m_eff + p));
+    if constexpr (!kUniform) {
+      keep(b.d.data(), d);
+      keep(b.m_eff.data(), _mm512_maskz_loadu_pd(live, pc.m_eff + p));
+    }
     if constexpr (kFriction) {
-      keep(b.r_a.data(), _mm512_maskz_loadu_pd(live, pc.r_a + p));
-      keep(b.r_c.data(), _mm512_maskz_loadu_pd(live, pc.r_c + p));
+      if constexpr (!kUniform) {
+        keep(b.r_a.data(), _mm512_maskz_loadu_pd(live, pc.r_a + p));
+        keep(b.r_c.data(), _mm512_maskz_loadu_pd(live, pc.r_c + p));
+      }
       const __m256i stamp =
           _mm256_maskz_loadu_epi32(live, reinterpret_cast<const int*>(pc.stamp + p));
       const __mmask8 valid = _mm256_mask_cmpeq_epi32_mask(live, stamp, tick);
@@ -161,7 +174,7 @@ void relative_velocities(const double* vw, std::size_t m_pad, ContactBatch& b) {
 
 #else  // portable
 
-template <bool kFriction>
+template <bool kFriction, bool kUniform>
 std::size_t touching_pairs(const PairColumns& pc, const double* xz, std::size_t p0,
                            std::size_t p1, ContactBatch& b) {
   std::uint8_t* touch = b.touch.data();
@@ -171,7 +184,8 @@ std::size_t touching_pairs(const PairColumns& pc, const double* xz, std::size_t 
 #pragma omp simd
   for (std::size_t p = p0; p < p1; ++p) {
     const auto a = static_cast<std::size_t>(first[p]), c = static_cast<std::size_t>(second[p]);
-    const double rx = xz[2 * a] - xz[2 * c], rz = xz[2 * a + 1] - xz[2 * c + 1], d = pair_d[p];
+    const double rx = xz[2 * a] - xz[2 * c], rz = xz[2 * a + 1] - xz[2 * c + 1];
+    const double d = kUniform ? pc.uniform_d : pair_d[p];
     touch[p - p0] = (rx * rx + rz * rz < d * d) ? 1 : 0;
   }
   // Compaction, skipping runs of eight pairs none of which touches (the flight).
@@ -199,11 +213,15 @@ std::size_t touching_pairs(const PairColumns& pc, const double* xz, std::size_t 
     b.c[k] = ic;
     b.rx[k] = xz[2 * a] - xz[2 * c];
     b.rz[k] = xz[2 * a + 1] - xz[2 * c + 1];
-    b.d[k] = pair_d[p];
-    b.m_eff[k] = pc.m_eff[p];
+    if constexpr (!kUniform) {
+      b.d[k] = pair_d[p];
+      b.m_eff[k] = pc.m_eff[p];
+    }
     if constexpr (kFriction) {
-      b.r_a[k] = pc.r_a[p];
-      b.r_c[k] = pc.r_c[p];
+      if constexpr (!kUniform) {
+        b.r_a[k] = pc.r_a[p];
+        b.r_c[k] = pc.r_c[p];
+      }
       b.spring[k] = pc.stamp[p] == pc.tick ? pc.spring[p] : 0.0;
     }
   }

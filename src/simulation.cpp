@@ -82,6 +82,21 @@ void Simulation::init(const std::vector<DiskSpec>& disks) {
     r_max = std::max(r_max, 0.5 * d.diameter);
   }
   const std::size_t n = p_.size();
+  uniform_ = UniformDisk{};
+  if (n > 0) {
+    uniform_.valid = true;
+    for (std::size_t i = 1; i < n; ++i)
+      uniform_.valid = uniform_.valid && p_.radius[i] == p_.radius[0] &&
+                       p_.mass[i] == p_.mass[0] && p_.inv_mass[i] == p_.inv_mass[0] &&
+                       p_.inv_inertia[i] == p_.inv_inertia[0];
+    // The same expressions as the per-pair constants of split_work.
+    uniform_.radius = p_.radius[0];
+    uniform_.d = p_.radius[0] + p_.radius[0];
+    uniform_.mass = p_.mass[0];
+    uniform_.inv_mass = p_.inv_mass[0];
+    uniform_.inv_inertia = p_.inv_inertia[0];
+    uniform_.m_eff = 1.0 / (p_.inv_mass[0] + p_.inv_mass[0]);
+  }
   // The grid covers the box over its whole stroke.
   const double a = std::fabs(drive_.amplitude);
   cells_.configure(-0.5 * drive_.width, 0.5 * drive_.width, -0.5 * drive_.height - a - 1.0,
@@ -243,7 +258,7 @@ void Simulation::split_work() {
 // its cross slot (zero when out of contact) for the disk pass. Only the owner of a
 // pair writes its spring, into the buffer of the next parity, stamped with the tick
 // it is valid for, so pairs out of contact write nothing.
-template <bool kFriction, bool kCommit>
+template <bool kFriction, bool kCommit, bool kUniform>
 void Simulation::pair_forces(int b0, int b1, int q, std::uint32_t tick, ContactBatch& batch,
                              Fault& fault) noexcept {
   const double dt = dt_, max_overlap = max_overlap_, g = gravity_;
@@ -262,7 +277,8 @@ void Simulation::pair_forces(int b0, int b1, int q, std::uint32_t tick, ContactB
                                     pair_d_.data(),       pair_meff_.data(),
                                     pair_ra_.data(),      pair_rc_.data(),
                                     xi_[q].data(),        stamp_[q].data(),
-                                    tick};
+                                    tick,                 uniform_.d};
+  const UniformDisk u = uniform_;
 
   for (int b = b0; b < b1; ++b) {
     const std::size_t lo = band_[static_cast<std::size_t>(b)];
@@ -272,15 +288,16 @@ void Simulation::pair_forces(int b0, int b1, int q, std::uint32_t tick, ContactB
       cf_out[k] = CrossForce{};
     for (std::size_t i = lo; i < hi; ++i) {
       fx[i] = 0.0;
-      fz[i] = -g * mass[i];
+      fz[i] = -g * (kUniform ? u.mass : mass[i]);
       if constexpr (kFriction) tq[i] = 0.0;
     }
     // Stage 1: which of the band's pairs touch, without a branch per pair (most do not
     // in flight, most do in the packed bed, and which ones is not predictable); the
     // touching ones are gathered into the batch with their relative kinematics.
     const auto p0 = static_cast<std::size_t>(half[lo]), p1 = static_cast<std::size_t>(half[hi]);
-    const std::size_t m = gather::touching_pairs<kFriction>(columns, xz_.data(), p0, p1, batch);
-    const std::size_t m_pad = gather::pad(batch, m, kFriction);
+    const std::size_t m =
+        gather::touching_pairs<kFriction, kUniform>(columns, xz_.data(), p0, p1, batch);
+    const std::size_t m_pad = gather::pad<kFriction, kUniform>(batch, m);
     gather::relative_velocities<kFriction>(vw_.data(), m_pad, batch);
     // Stage 2: the contact law, lane-parallel over contiguous columns (no branches, no
     // stores to the disks), into per-contact results.
@@ -303,7 +320,7 @@ void Simulation::pair_forces(int b0, int b1, int q, std::uint32_t tick, ContactB
       double* __restrict out_ov = batch.overlap.data();
 #pragma omp simd
       for (std::size_t k = 0; k < m_pad; ++k) {
-        const double rx = in_rx[k], rz = in_rz[k], d = in_d[k];
+        const double rx = in_rx[k], rz = in_rz[k], d = kUniform ? u.d : in_d[k];
         const double r = std::sqrt(rx * rx + rz * rz), inv_r = 1.0 / r;
         ContactGeometry geo;
         geo.nx = rx * inv_r;
@@ -311,11 +328,11 @@ void Simulation::pair_forces(int b0, int b1, int q, std::uint32_t tick, ContactB
         geo.delta = d - r;
         const double dvx = in_dvx[k], dvz = in_dvz[k];
         geo.v_n = dvx * geo.nx + dvz * geo.nz;
-        geo.m_eff = in_meff[k];
+        geo.m_eff = kUniform ? u.m_eff : in_meff[k];
         double f_n, f_t = 0.0, spring = 0.0, ra = 0.0, rc = 0.0;
         if constexpr (kFriction) {
-          ra = in_ra[k];
-          rc = in_rc[k];
+          ra = kUniform ? u.radius : in_ra[k];
+          rc = kUniform ? u.radius : in_rc[k];
           geo.v_t = -dvx * geo.nz + dvz * geo.nx - in_spin[k];
           spring = in_xi[k];
           const ContactForce cf = pm.evaluate(geo, spring, dt);
@@ -329,8 +346,9 @@ void Simulation::pair_forces(int b0, int b1, int q, std::uint32_t tick, ContactB
         out_ta[k] = ra * f_t;
         out_tc[k] = rc * f_t;
         out_xi[k] = spring;
-        // The overlap relative to the contact distance where it breaks safety.max_overlap.
-        out_ov[k] = geo.delta > max_overlap * d ? geo.delta / d : 0.0;
+        // The overlap where it breaks safety.max_overlap (relative to d; divided by d
+        // only when reported, in stage 3).
+        out_ov[k] = geo.delta > max_overlap * d ? geo.delta : 0.0;
       }
     }
     // Stage 3: add the results to the disks in pair order, keep the springs.
@@ -340,7 +358,8 @@ void Simulation::pair_forces(int b0, int b1, int q, std::uint32_t tick, ContactB
     for (std::size_t k = 0; k < m; ++k) {
       const auto p = static_cast<std::size_t>(in_p[k]);
       const auto a = static_cast<std::size_t>(in_a[k]), c = static_cast<std::size_t>(in_c[k]);
-      if (batch.overlap[k] > 0.0) record(fault, Fault::kOverlap, id[a], batch.overlap[k]);
+      if (batch.overlap[k] > 0.0)
+        record(fault, Fault::kOverlap, id[a], batch.overlap[k] / (kUniform ? u.d : batch.d[k]));
       const double px = batch.px[k], pz = batch.pz[k];
       fx[a] += px;
       fz[a] += pz;
@@ -404,7 +423,7 @@ void Simulation::mark_near_walls_band(std::size_t lo, std::size_t hi, double t) 
 // the kicks and the drift of velocity Verlet or semi-implicit Euler, the displacement
 // since the list build, and the wall marks for next_time. Only the disk's own thread
 // writes it.
-template <bool kFriction, bool kCommit, int kKicks>
+template <bool kFriction, bool kCommit, int kKicks, bool kUniform>
 void Simulation::disk_forces(int b0, int b1, double time, double next_time, Fault& fault,
                              double& max_d2) noexcept {
   const std::size_t lo = band_[static_cast<std::size_t>(b0)];
@@ -513,13 +532,16 @@ void Simulation::disk_forces(int b0, int b1, double time, double next_time, Faul
     // Verlet: the closing half kick of this step and the opening one of the next,
     // as two additions (the same bits as stepping one at a time).
     const BoxState nb = drive_.at(next_time);
+    const UniformDisk u = uniform_;
     double worst = max_d2;
     for (int bb = b0; bb < b1; ++bb) {
       const std::size_t blo = band_[static_cast<std::size_t>(bb)];
       const std::size_t bhi = band_[static_cast<std::size_t>(bb) + 1];
 #pragma omp simd reduction(max : worst)
       for (std::size_t i = blo; i < bhi; ++i) {
-        const double ax = fx[i] * inv_m[i], az = fz[i] * inv_m[i];
+        const double im = kUniform ? u.inv_mass : inv_m[i];
+        const double ri = kUniform ? u.radius : rad[i];
+        const double ax = fx[i] * im, az = fz[i] * im;
         double ux = vx[i], uz = vz[i];
         if constexpr (kKicks == 2) {
           ux += ax * kick;
@@ -530,7 +552,7 @@ void Simulation::disk_forces(int b0, int b1, double time, double next_time, Faul
         vx[i] = ux;
         vz[i] = uz;
         if constexpr (kFriction) {
-          const double alpha = tq[i] * inv_i[i];
+          const double alpha = tq[i] * (kUniform ? u.inv_inertia : inv_i[i]);
           double w = om[i];
           if constexpr (kKicks == 2) w += alpha * kick;
           om[i] = w + alpha * kick;
@@ -542,13 +564,13 @@ void Simulation::disk_forces(int b0, int b1, double time, double next_time, Faul
         mxz[2 * i + 1] = nz;
         mvw[4 * i] = ux;
         mvw[4 * i + 1] = uz;
-        if constexpr (kFriction) mvw[4 * i + 2] = rad[i] * om[i];
+        if constexpr (kFriction) mvw[4 * i + 2] = ri * om[i];
         const double dx = nx - x0[i], dz = nz - z0[i];
         const double d2 = dx * dx + dz * dz;
         worst = d2 > worst ? d2 : worst;
         const double gap = std::min(std::min(nx - nb.x_left, nb.x_right - nx),
                                     std::min(nz - nb.z_bottom, nb.z_lid - nz)) -
-                           rad[i];
+                           ri;
         const bool near = !(gap > 0.0) || (flags[i] & kWallSpring) != 0;
         flags[i] = static_cast<std::uint8_t>((flags[i] & ~kNearWall) | (near ? kNearWall : 0));
       }
@@ -557,15 +579,15 @@ void Simulation::disk_forces(int b0, int b1, double time, double next_time, Faul
   }
 }
 
-template <bool kFriction, bool kCommit>
+template <bool kFriction, bool kCommit, bool kUniform>
 void Simulation::disk_pass(int kicks, int b0, int b1, double time, double next_time, Fault& fault,
                            double& max_d2) noexcept {
   if (kicks == 2)
-    disk_forces<kFriction, kCommit, 2>(b0, b1, time, next_time, fault, max_d2);
+    disk_forces<kFriction, kCommit, 2, kUniform>(b0, b1, time, next_time, fault, max_d2);
   else if (kicks == 1)
-    disk_forces<kFriction, kCommit, 1>(b0, b1, time, next_time, fault, max_d2);
+    disk_forces<kFriction, kCommit, 1, kUniform>(b0, b1, time, next_time, fault, max_d2);
   else
-    disk_forces<kFriction, kCommit, 0>(b0, b1, time, next_time, fault, max_d2);
+    disk_forces<kFriction, kCommit, 0, kUniform>(b0, b1, time, next_time, fault, max_d2);
 }
 
 void Simulation::evaluate_all_forces(bool commit) {
@@ -620,6 +642,7 @@ void Simulation::run_batch(int tid, std::int64_t steps, std::int64_t& done) {
   std::uint32_t tick = tick_;
   const auto t = static_cast<std::size_t>(tid);
   const int kicks = verlet_ ? 2 : 1;
+  const bool uniform = uniform_kernel();
 
   // Faults are read only where no thread can be writing them: the disk pass's
   // after the barrier that follows it, the pair pass's after the next one.
@@ -691,16 +714,24 @@ void Simulation::run_batch(int tid, std::int64_t steps, std::int64_t& done) {
     const std::int64_t seq = s + 1;
     double max_d2 = 0.0;
     const auto pairs = [&](int b) {
-      if (friction_)
-        pair_forces<true, true>(b, b + 1, q, tick, batch, slot.pair_fault);
+      if (friction_ && uniform)
+        pair_forces<true, true, true>(b, b + 1, q, tick, batch, slot.pair_fault);
+      else if (friction_)
+        pair_forces<true, true, false>(b, b + 1, q, tick, batch, slot.pair_fault);
+      else if (uniform)
+        pair_forces<false, false, true>(b, b + 1, q, tick, batch, slot.pair_fault);
       else
-        pair_forces<false, false>(b, b + 1, q, tick, batch, slot.pair_fault);
+        pair_forces<false, false, false>(b, b + 1, q, tick, batch, slot.pair_fault);
     };
     const auto disks = [&](int b) {
-      if (friction_)
-        disk_pass<true, true>(k, b, b + 1, time, next_time, slot.disk_fault, max_d2);
+      if (friction_ && uniform)
+        disk_pass<true, true, true>(k, b, b + 1, time, next_time, slot.disk_fault, max_d2);
+      else if (friction_)
+        disk_pass<true, true, false>(k, b, b + 1, time, next_time, slot.disk_fault, max_d2);
+      else if (uniform)
+        disk_pass<false, false, true>(k, b, b + 1, time, next_time, slot.disk_fault, max_d2);
       else
-        disk_pass<false, false>(k, b, b + 1, time, next_time, slot.disk_fault, max_d2);
+        disk_pass<false, false, false>(k, b, b + 1, time, next_time, slot.disk_fault, max_d2);
     };
     const bool wait_first = tid > 0;
     for (int b = b_first; b < b_last; ++b) {

@@ -22,7 +22,7 @@ struct ContactBatch {
   std::vector<double> dvx, dvz;          // v_a - v_c
   std::vector<double> spin;              // R_a w_a + R_c w_c
   // Results: force on the first disk (x, z), torques R_a f_t and R_c f_t, new spring,
-  // and the overlap / d where it breaks safety.max_overlap (else 0).
+  // and the overlap where it breaks safety.max_overlap (else 0).
   std::vector<double> px, pz, ta, tc, spring_new, overlap;
 
   // Room for a band of up to `pairs` pairs (the vector stores may write a whole vector

@@ -59,6 +59,12 @@ class Simulation {
   // waits for the pair passes of all lower threads).
   bool bands_adjacent() const noexcept { return adjacent_; }
   bool friction() const noexcept { return friction_; }
+  // Whether the time steps run the kernels specialised for disks of one size and mass
+  // (chosen at the start when every disk is alike; the results are the same bits as the
+  // general kernels'). allow_uniform_kernel(false) forces the general ones (tests,
+  // benchmarks).
+  bool uniform_kernel() const noexcept { return uniform_kernel_ && uniform_.valid; }
+  void allow_uniform_kernel(bool allow) noexcept { uniform_kernel_ = allow; }
 
   const Particles& particles() const noexcept { return p_; }
   Particles& mutable_particles() noexcept { return p_; }
@@ -89,17 +95,19 @@ class Simulation {
   void init(const std::vector<DiskSpec>& disks);
   // One thread's share of a batch of steps inside the persistent parallel region.
   void run_batch(int tid, std::int64_t steps, std::int64_t& done);
-  template <bool kFriction, bool kCommit>
+  // kUniform: every disk has the same size and mass (uniform_), so the kernels use
+  // those numbers instead of reading per-disk and per-pair columns (the same bits).
+  template <bool kFriction, bool kCommit, bool kUniform = false>
   void pair_forces(int b0, int b1, int q, std::uint32_t tick, ContactBatch& batch,
                    Fault& fault) noexcept;
   // Copies slots lo .. hi of the particle columns into the mirrors xz_ and vw_.
   void sync_mirror(std::size_t lo, std::size_t hi) noexcept;
   // kKicks: 0 = forces only; 1 = then v += a dt and drift (semi-implicit Euler);
   // 2 = then two half kicks (closing this step, opening the next) and drift (Verlet).
-  template <bool kFriction, bool kCommit, int kKicks>
+  template <bool kFriction, bool kCommit, int kKicks, bool kUniform = false>
   void disk_forces(int b0, int b1, double time, double next_time, Fault& fault,
                    double& max_d2) noexcept;
-  template <bool kFriction, bool kCommit>
+  template <bool kFriction, bool kCommit, bool kUniform>
   void disk_pass(int kicks, int b0, int b1, double time, double next_time, Fault& fault,
                  double& max_d2) noexcept;
   void mark_near_walls(int b0, int b1, double t) noexcept;
@@ -176,6 +184,14 @@ class Simulation {
   std::vector<double> scratch_d_;
   std::vector<std::int32_t> scratch_i_;
   std::vector<std::uint8_t> scratch_u8_;
+
+  // The one size and mass of every disk, where they are all alike (valid).
+  struct UniformDisk {
+    bool valid = false;
+    double radius = 0.0, d = 0.0, mass = 0.0, inv_mass = 0.0, inv_inertia = 0.0, m_eff = 0.0;
+  };
+  UniformDisk uniform_;
+  bool uniform_kernel_ = true;
 
   int threads_ = 1;
   bool friction_ = true;

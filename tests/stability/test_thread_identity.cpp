@@ -136,5 +136,35 @@ TEST(ThreadIdentity, WideBoxBandsNotAdjacent) {
   expect_thread_identity(s, disks, 4000, 3);
 }
 
+// The kernels specialised for disks of one size and mass give the general kernels' bits:
+// an 800-disk jolted crystal (four bands, two threads) with and without friction, run
+// once each way, compared every 1500 steps; and a bed with one disk of another size
+// runs the general kernels.
+TEST(KernelIdentity, UniformDiskKernelsGiveTheGeneralKernelsBits) {
+  for (const bool friction : {true, false}) {
+    Scene s = driven(800, InitKind::kCrystalA, 2.0, 0.0);
+    if (!friction) s.contact.mu = s.wall.mu = 0.0;
+    const auto disks = make_initial_disks(s, 1);
+    Simulation uniform(s, disks, 2), general(s, disks, 2);
+    general.allow_uniform_kernel(false);
+    ASSERT_TRUE(uniform.uniform_kernel());
+    ASSERT_FALSE(general.uniform_kernel());
+    ASSERT_EQ(uniform.friction(), friction);
+    for (int c = 0; c < 4; ++c) {
+      uniform.advance(1500);
+      general.advance(1500);
+      ASSERT_TRUE(test::snapshots_bitwise_equal(uniform.snapshot(), general.snapshot()))
+          << "friction " << friction << ", after step " << uniform.step_count();
+    }
+    EXPECT_GT(uniform.rebuilds(), 0);
+    EXPECT_EQ(uniform.rebuilds(), general.rebuilds());
+    EXPECT_EQ(uniform.contact_count(), general.contact_count());
+  }
+  Scene s = driven(200, InitKind::kCrystalA, 2.0, 0.5);
+  auto disks = make_initial_disks(s, 1);
+  disks[7].diameter = 0.9;
+  EXPECT_FALSE(Simulation(s, disks, 1).uniform_kernel());
+}
+
 }  // namespace
 }  // namespace vibrodem
