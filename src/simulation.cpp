@@ -24,6 +24,10 @@ int band_count(std::size_t n) {
   return k;
 }
 
+// std::min by value: the same choice (b < a ? b : a), but in a vectorised loop GCC
+// turns std::min's reference result into selected addresses and hardware gathers.
+inline double min_value(double a, double b) { return b < a ? b : a; }
+
 int choose_threads(std::size_t n, int requested) {
   if (requested > 0) return requested;
   // Below ~1200 disks a second thread gained in some runs and lost up to 11% in
@@ -410,8 +414,8 @@ void Simulation::mark_near_walls_band(std::size_t lo, std::size_t hi, double t) 
   std::uint8_t* __restrict flags = p_.flags.data();
 #pragma omp simd
   for (std::size_t i = lo; i < hi; ++i) {
-    const double gap = std::min(std::min(x[i] - b.x_left, b.x_right - x[i]),
-                                std::min(z[i] - b.z_bottom, b.z_lid - z[i])) -
+    const double gap = min_value(min_value(x[i] - b.x_left, b.x_right - x[i]),
+                                 min_value(z[i] - b.z_bottom, b.z_lid - z[i])) -
                        rad[i];
     const bool near = !(gap > 0.0) || (flags[i] & kWallSpring) != 0;
     flags[i] = static_cast<std::uint8_t>((flags[i] & ~kNearWall) | (near ? kNearWall : 0));
@@ -568,8 +572,8 @@ void Simulation::disk_forces(int b0, int b1, double time, double next_time, Faul
         const double dx = nx - x0[i], dz = nz - z0[i];
         const double d2 = dx * dx + dz * dz;
         worst = d2 > worst ? d2 : worst;
-        const double gap = std::min(std::min(nx - nb.x_left, nb.x_right - nx),
-                                    std::min(nz - nb.z_bottom, nb.z_lid - nz)) -
+        const double gap = min_value(min_value(nx - nb.x_left, nb.x_right - nx),
+                                     min_value(nz - nb.z_bottom, nb.z_lid - nz)) -
                            ri;
         const bool near = !(gap > 0.0) || (flags[i] & kWallSpring) != 0;
         flags[i] = static_cast<std::uint8_t>((flags[i] & ~kNearWall) | (near ? kNearWall : 0));
