@@ -85,7 +85,7 @@ inline __m512d load2x4(const double* vw, const std::int32_t* i) {
 // Stage 1: the distance test of pairs p0 .. p1, compacting the touching ones (with their
 // separation, pair constants and valid spring) into b. Returns their number.
 template <bool kFriction, bool kUniform>
-std::size_t touching_pairs(const PairColumns& pc, const double* xz, std::size_t p0,
+std::size_t touching_pairs(const PairColumns pc, const double* xz, std::size_t p0,
                            std::size_t p1, ContactBatch& b) {
   const __m512i even = _mm512_setr_epi64(0, 2, 4, 6, 8, 10, 12, 14);
   const __m512i odd = _mm512_setr_epi64(1, 3, 5, 7, 9, 11, 13, 15);
@@ -93,6 +93,20 @@ std::size_t touching_pairs(const PairColumns& pc, const double* xz, std::size_t 
   const __m256i tick = _mm256_set1_epi32(static_cast<int>(pc.tick));
   std::size_t m = 0;
   alignas(32) std::int32_t tail_a[8], tail_c[8];
+  // The batch's columns as plain pointers: stores through them cannot then be taken
+  // to change the vectors' own data pointers, which would be reloaded for every store.
+  std::int32_t* __restrict out_pair = b.pair.data();
+  std::int32_t* __restrict out_a = b.a.data();
+  std::int32_t* __restrict out_c = b.c.data();
+  double* __restrict out_rx = b.rx.data();
+  double* __restrict out_rz = b.rz.data();
+  double* __restrict out_d = b.d.data();
+  double* __restrict out_meff = b.m_eff.data();
+  double* __restrict out_ra = b.r_a.data();
+  double* __restrict out_rc = b.r_c.data();
+  double* __restrict out_spring = b.spring.data();
+  const __m512d d_uniform = _mm512_set1_pd(pc.uniform_d);
+  const __m512d d2_uniform = _mm512_mul_pd(d_uniform, d_uniform);
   for (std::size_t p = p0; p < p1; p += 8) {
     const std::size_t n8 = p1 - p < 8 ? p1 - p : 8;
     const auto live = static_cast<__mmask8>((1u << n8) - 1u);
@@ -110,10 +124,10 @@ std::size_t touching_pairs(const PairColumns& pc, const double* xz, std::size_t 
     const __m512d s1 = _mm512_sub_pd(load4x2(xz, ia + 4), load4x2(xz, ic + 4));
     const __m512d rx = _mm512_permutex2var_pd(s0, even, s1);
     const __m512d rz = _mm512_permutex2var_pd(s0, odd, s1);
-    const __m512d d =
-        kUniform ? _mm512_set1_pd(pc.uniform_d) : _mm512_maskz_loadu_pd(live, pc.d + p);
+    const __m512d d = kUniform ? d_uniform : _mm512_maskz_loadu_pd(live, pc.d + p);
     const __m512d r2 = _mm512_fmadd_pd(rx, rx, _mm512_mul_pd(rz, rz));
-    const __mmask8 on = _mm512_mask_cmp_pd_mask(live, r2, _mm512_mul_pd(d, d), _CMP_LT_OQ);
+    const __mmask8 on =
+        _mm512_mask_cmp_pd_mask(live, r2, kUniform ? d2_uniform : _mm512_mul_pd(d, d), _CMP_LT_OQ);
     if (on == 0) continue;
     const auto keep = [&](double* out, __m512d v) {
       _mm512_storeu_pd(out + m, _mm512_maskz_compress_pd(on, v));
@@ -121,24 +135,24 @@ std::size_t touching_pairs(const PairColumns& pc, const double* xz, std::size_t 
     const auto keep_i = [&](std::int32_t* out, __m256i v) {
       _mm256_storeu_si256(reinterpret_cast<__m256i*>(out + m), _mm256_maskz_compress_epi32(on, v));
     };
-    keep_i(b.pair.data(), _mm256_add_epi32(_mm256_set1_epi32(static_cast<int>(p)), lane));
-    keep_i(b.a.data(), _mm256_loadu_si256(reinterpret_cast<const __m256i*>(ia)));
-    keep_i(b.c.data(), _mm256_loadu_si256(reinterpret_cast<const __m256i*>(ic)));
-    keep(b.rx.data(), rx);
-    keep(b.rz.data(), rz);
+    keep_i(out_pair, _mm256_add_epi32(_mm256_set1_epi32(static_cast<int>(p)), lane));
+    keep_i(out_a, _mm256_loadu_si256(reinterpret_cast<const __m256i*>(ia)));
+    keep_i(out_c, _mm256_loadu_si256(reinterpret_cast<const __m256i*>(ic)));
+    keep(out_rx, rx);
+    keep(out_rz, rz);
     if constexpr (!kUniform) {
-      keep(b.d.data(), d);
-      keep(b.m_eff.data(), _mm512_maskz_loadu_pd(live, pc.m_eff + p));
+      keep(out_d, d);
+      keep(out_meff, _mm512_maskz_loadu_pd(live, pc.m_eff + p));
     }
     if constexpr (kFriction) {
       if constexpr (!kUniform) {
-        keep(b.r_a.data(), _mm512_maskz_loadu_pd(live, pc.r_a + p));
-        keep(b.r_c.data(), _mm512_maskz_loadu_pd(live, pc.r_c + p));
+        keep(out_ra, _mm512_maskz_loadu_pd(live, pc.r_a + p));
+        keep(out_rc, _mm512_maskz_loadu_pd(live, pc.r_c + p));
       }
       const __m256i stamp =
           _mm256_maskz_loadu_epi32(live, reinterpret_cast<const int*>(pc.stamp + p));
       const __mmask8 valid = _mm256_mask_cmpeq_epi32_mask(live, stamp, tick);
-      keep(b.spring.data(), _mm512_maskz_loadu_pd(valid, pc.spring + p));
+      keep(out_spring, _mm512_maskz_loadu_pd(valid, pc.spring + p));
     }
     m += static_cast<std::size_t>(__builtin_popcount(on));
   }
@@ -151,9 +165,14 @@ template <bool kFriction>
 void relative_velocities(const double* vw, std::size_t m_pad, ContactBatch& b) {
   const __m512i lo = _mm512_setr_epi64(0, 4, 8, 12, 1, 5, 9, 13);
   const __m512i hi = _mm512_setr_epi64(2, 6, 10, 14, 3, 7, 11, 15);
+  const std::int32_t* __restrict in_a = b.a.data();
+  const std::int32_t* __restrict in_c = b.c.data();
+  double* __restrict out_dvx = b.dvx.data();
+  double* __restrict out_dvz = b.dvz.data();
+  double* __restrict out_spin = b.spin.data();
   for (std::size_t k = 0; k < m_pad; k += 8) {
-    const std::int32_t* ia = b.a.data() + k;
-    const std::int32_t* ic = b.c.data() + k;
+    const std::int32_t* ia = in_a + k;
+    const std::int32_t* ic = in_c + k;
     __m512d v[4];  // records of pairs 2j, 2j+1: (dvx, dvz, spin, -)
     for (int j = 0; j < 4; ++j) {
       const __m512d ra = load2x4(vw, ia + 2 * j), rc = load2x4(vw, ic + 2 * j);
@@ -162,12 +181,12 @@ void relative_velocities(const double* vw, std::size_t m_pad, ContactBatch& b) {
     }
     const __m512d u0 = _mm512_permutex2var_pd(v[0], lo, v[1]);  // dvx 0-3, dvz 0-3
     const __m512d u1 = _mm512_permutex2var_pd(v[2], lo, v[3]);  // dvx 4-7, dvz 4-7
-    _mm512_storeu_pd(b.dvx.data() + k, _mm512_maskz_shuffle_f64x2(0xFF, u0, u1, _MM_SHUFFLE(1, 0, 1, 0)));
-    _mm512_storeu_pd(b.dvz.data() + k, _mm512_maskz_shuffle_f64x2(0xFF, u0, u1, _MM_SHUFFLE(3, 2, 3, 2)));
+    _mm512_storeu_pd(out_dvx + k, _mm512_maskz_shuffle_f64x2(0xFF, u0, u1, _MM_SHUFFLE(1, 0, 1, 0)));
+    _mm512_storeu_pd(out_dvz + k, _mm512_maskz_shuffle_f64x2(0xFF, u0, u1, _MM_SHUFFLE(3, 2, 3, 2)));
     if constexpr (kFriction) {
       const __m512d w0 = _mm512_permutex2var_pd(v[0], hi, v[1]);
       const __m512d w1 = _mm512_permutex2var_pd(v[2], hi, v[3]);
-      _mm512_storeu_pd(b.spin.data() + k, _mm512_maskz_shuffle_f64x2(0xFF, w0, w1, _MM_SHUFFLE(1, 0, 1, 0)));
+      _mm512_storeu_pd(out_spin + k, _mm512_maskz_shuffle_f64x2(0xFF, w0, w1, _MM_SHUFFLE(1, 0, 1, 0)));
     }
   }
 }
@@ -175,7 +194,7 @@ void relative_velocities(const double* vw, std::size_t m_pad, ContactBatch& b) {
 #else  // portable
 
 template <bool kFriction, bool kUniform>
-std::size_t touching_pairs(const PairColumns& pc, const double* xz, std::size_t p0,
+std::size_t touching_pairs(const PairColumns pc, const double* xz, std::size_t p0,
                            std::size_t p1, ContactBatch& b) {
   std::uint8_t* touch = b.touch.data();
   const std::int32_t* first = pc.first;

@@ -359,27 +359,34 @@ void Simulation::pair_forces(int b0, int b1, int q, std::uint32_t tick, ContactB
     const std::int32_t* __restrict in_p = batch.pair.data();
     const std::int32_t* __restrict in_a = batch.a.data();
     const std::int32_t* __restrict in_c = batch.c.data();
+    const double* __restrict res_px = batch.px.data();
+    const double* __restrict res_pz = batch.pz.data();
+    const double* __restrict res_ta = batch.ta.data();
+    const double* __restrict res_tc = batch.tc.data();
+    const double* __restrict res_xi = batch.spring_new.data();
+    const double* __restrict res_ov = batch.overlap.data();
+    const double* __restrict res_d = batch.d.data();
     for (std::size_t k = 0; k < m; ++k) {
       const auto p = static_cast<std::size_t>(in_p[k]);
       const auto a = static_cast<std::size_t>(in_a[k]), c = static_cast<std::size_t>(in_c[k]);
-      if (batch.overlap[k] > 0.0)
-        record(fault, Fault::kOverlap, id[a], batch.overlap[k] / (kUniform ? u.d : batch.d[k]));
-      const double px = batch.px[k], pz = batch.pz[k];
+      if (res_ov[k] > 0.0)
+        record(fault, Fault::kOverlap, id[a], res_ov[k] / (kUniform ? u.d : res_d[k]));
+      const double px = res_px[k], pz = res_pz[k];
       fx[a] += px;
       fz[a] += pz;
       if constexpr (kFriction) {
-        tq[a] -= batch.ta[k];
+        tq[a] -= res_ta[k];
         if constexpr (kCommit) {
-          xi_new[p] = batch.spring_new[k];
+          xi_new[p] = res_xi[k];
           stamp_new[p] = tick + 1;
         }
       }
       if (c < hi) {
         fx[c] -= px;
         fz[c] -= pz;
-        if constexpr (kFriction) tq[c] -= batch.tc[k];
+        if constexpr (kFriction) tq[c] -= res_tc[k];
       } else {
-        cf_out[cross[p]] = CrossForce{-px, -pz, kFriction ? -batch.tc[k] : 0.0};
+        cf_out[cross[p]] = CrossForce{-px, -pz, kFriction ? -res_tc[k] : 0.0};
       }
     }
   }
