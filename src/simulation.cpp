@@ -305,6 +305,7 @@ void Simulation::pair_forces(int b0, int b1, int q, std::uint32_t tick, ContactB
     gather::relative_velocities<kFriction>(vw_.data(), m_pad, batch);
     // Stage 2: the contact law, lane-parallel over contiguous columns (no branches, no
     // stores to the disks), into per-contact results.
+    double worst_overlap = 0.0;
     {
       const double* __restrict in_rx = batch.rx.data();
       const double* __restrict in_rz = batch.rz.data();
@@ -322,7 +323,7 @@ void Simulation::pair_forces(int b0, int b1, int q, std::uint32_t tick, ContactB
       double* __restrict out_tc = batch.tc.data();
       double* __restrict out_xi = batch.spring_new.data();
       double* __restrict out_ov = batch.overlap.data();
-#pragma omp simd
+#pragma omp simd reduction(max : worst_overlap)
       for (std::size_t k = 0; k < m_pad; ++k) {
         const double rx = in_rx[k], rz = in_rz[k], d = kUniform ? u.d : in_d[k];
         const double r = std::sqrt(rx * rx + rz * rz), inv_r = 1.0 / r;
@@ -352,7 +353,9 @@ void Simulation::pair_forces(int b0, int b1, int q, std::uint32_t tick, ContactB
         out_xi[k] = spring;
         // The overlap where it breaks safety.max_overlap (relative to d; divided by d
         // only when reported, in stage 3).
-        out_ov[k] = geo.delta > max_overlap * d ? geo.delta : 0.0;
+        const double ov = geo.delta > max_overlap * d ? geo.delta : 0.0;
+        out_ov[k] = ov;
+        worst_overlap = ov > worst_overlap ? ov : worst_overlap;
       }
     }
     // Stage 3: add the results to the disks in pair order, keep the springs.
@@ -366,11 +369,14 @@ void Simulation::pair_forces(int b0, int b1, int q, std::uint32_t tick, ContactB
     const double* __restrict res_xi = batch.spring_new.data();
     const double* __restrict res_ov = batch.overlap.data();
     const double* __restrict res_d = batch.d.data();
+    if (worst_overlap > 0.0) {  // (rare) some contact breaks safety.max_overlap
+      for (std::size_t k = 0; k < m; ++k)
+        if (res_ov[k] > 0.0)
+          record(fault, Fault::kOverlap, id[in_a[k]], res_ov[k] / (kUniform ? u.d : res_d[k]));
+    }
     for (std::size_t k = 0; k < m; ++k) {
       const auto p = static_cast<std::size_t>(in_p[k]);
       const auto a = static_cast<std::size_t>(in_a[k]), c = static_cast<std::size_t>(in_c[k]);
-      if (res_ov[k] > 0.0)
-        record(fault, Fault::kOverlap, id[a], res_ov[k] / (kUniform ? u.d : res_d[k]));
       const double px = res_px[k], pz = res_pz[k];
       fx[a] += px;
       fz[a] += pz;
