@@ -438,14 +438,13 @@ void Simulation::mark_near_walls_band(std::size_t lo, std::size_t hi, double t) 
 // Pass 2, for the disks of bands b0 .. b1: the shares of pairs from earlier bands (in
 // pair order), then the walls for the disks marked near one; then, with kKicks > 0,
 // the kicks and the drift of velocity Verlet or semi-implicit Euler, the displacement
-// since the list build, and the wall marks for next_time. Only the disk's own thread
-// writes it.
+// since the list build, and the wall marks for the next step. b is the box at this
+// step's time, nb at the next step's. Only the disk's own thread writes the disk.
 template <bool kFriction, bool kCommit, int kKicks, bool kUniform>
-void Simulation::disk_forces(int b0, int b1, double time, double next_time, Fault& fault,
+void Simulation::disk_forces(int b0, int b1, const BoxState& b, const BoxState& nb, Fault& fault,
                              double& max_d2) noexcept {
   const std::size_t lo = band_[static_cast<std::size_t>(b0)];
   const std::size_t hi = band_[static_cast<std::size_t>(b1)];
-  const BoxState b = drive_.at(time);
   const double dt = dt_, max_overlap = max_overlap_;
   const double kick = kKicks == 1 ? dt_ : 0.5 * dt_;
   const LinearSpringDashpot wm = wall_model_;
@@ -548,7 +547,6 @@ void Simulation::disk_forces(int b0, int b1, double time, double next_time, Faul
   if constexpr (kKicks > 0) {
     // Verlet: the closing half kick of this step and the opening one of the next,
     // as two additions (the same bits as stepping one at a time).
-    const BoxState nb = drive_.at(next_time);
     const UniformDisk u = uniform_;
     double worst = max_d2;
     for (int bb = b0; bb < b1; ++bb) {
@@ -597,34 +595,35 @@ void Simulation::disk_forces(int b0, int b1, double time, double next_time, Faul
 }
 
 template <bool kFriction, bool kCommit, bool kUniform>
-void Simulation::disk_pass(int kicks, int b0, int b1, double time, double next_time, Fault& fault,
+void Simulation::disk_pass(int kicks, int b0, int b1, const BoxState& b, const BoxState& nb, Fault& fault,
                            double& max_d2) noexcept {
   if (kicks == 2)
-    disk_forces<kFriction, kCommit, 2, kUniform>(b0, b1, time, next_time, fault, max_d2);
+    disk_forces<kFriction, kCommit, 2, kUniform>(b0, b1, b, nb, fault, max_d2);
   else if (kicks == 1)
-    disk_forces<kFriction, kCommit, 1, kUniform>(b0, b1, time, next_time, fault, max_d2);
+    disk_forces<kFriction, kCommit, 1, kUniform>(b0, b1, b, nb, fault, max_d2);
   else
-    disk_forces<kFriction, kCommit, 0, kUniform>(b0, b1, time, next_time, fault, max_d2);
+    disk_forces<kFriction, kCommit, 0, kUniform>(b0, b1, b, nb, fault, max_d2);
 }
 
 void Simulation::evaluate_all_forces(bool commit) {
   Fault fault;
   double unused = 0.0;
+  const BoxState box = drive_.at(time_);
   sync_mirror(0, p_.size());
   mark_near_walls(0, bands_, time_);
   if (friction_) {
     if (commit) {
       pair_forces<true, true>(0, bands_, parity_, tick_, batch_[0], fault);
-      disk_forces<true, true, 0>(0, bands_, time_, time_, fault, unused);
+      disk_forces<true, true, 0>(0, bands_, box, box, fault, unused);
       parity_ ^= 1;
       ++tick_;
     } else {
       pair_forces<true, false>(0, bands_, parity_, tick_, batch_[0], fault);
-      disk_forces<true, false, 0>(0, bands_, time_, time_, fault, unused);
+      disk_forces<true, false, 0>(0, bands_, box, box, fault, unused);
     }
   } else {
     pair_forces<false, false>(0, bands_, parity_, tick_, batch_[0], fault);
-    disk_forces<false, false, 0>(0, bands_, time_, time_, fault, unused);
+    disk_forces<false, false, 0>(0, bands_, box, box, fault, unused);
   }
   if (fault.kind != Fault::kNone) raise(fault);
 }
@@ -706,6 +705,7 @@ void Simulation::run_batch(int tid, std::int64_t steps, std::int64_t& done) {
       spin_until([&] { return flag.load(std::memory_order_acquire) >= seq; });
     }
   };
+  BoxState next_box = drive_.at(static_cast<double>(step0 + 1) * dt);
   for (std::int64_t s = 0; s < steps; ++s) {
     barrier_.wait(sense);
     if (any_fault(&ThreadSlot::disk_fault) || any_fault(&ThreadSlot::pair_fault)) {
@@ -725,8 +725,9 @@ void Simulation::run_batch(int tid, std::int64_t steps, std::int64_t& done) {
       }
       barrier_.wait(sense);
     }
-    const double time = static_cast<double>(step0 + s + 1) * dt;
-    const double next_time = static_cast<double>(step0 + s + 2) * dt;
+    // The box at this step's time (the previous step's next) and at the next step's.
+    const BoxState box = next_box;
+    next_box = drive_.at(static_cast<double>(step0 + s + 2) * dt);
     const int k = s + 1 < steps ? kicks : 0;
     const std::int64_t seq = s + 1;
     double max_d2 = 0.0;
@@ -742,13 +743,13 @@ void Simulation::run_batch(int tid, std::int64_t steps, std::int64_t& done) {
     };
     const auto disks = [&](int b) {
       if (friction_ && uniform)
-        disk_pass<true, true, true>(k, b, b + 1, time, next_time, slot.disk_fault, max_d2);
+        disk_pass<true, true, true>(k, b, b + 1, box, next_box, slot.disk_fault, max_d2);
       else if (friction_)
-        disk_pass<true, true, false>(k, b, b + 1, time, next_time, slot.disk_fault, max_d2);
+        disk_pass<true, true, false>(k, b, b + 1, box, next_box, slot.disk_fault, max_d2);
       else if (uniform)
-        disk_pass<false, false, true>(k, b, b + 1, time, next_time, slot.disk_fault, max_d2);
+        disk_pass<false, false, true>(k, b, b + 1, box, next_box, slot.disk_fault, max_d2);
       else
-        disk_pass<false, false, false>(k, b, b + 1, time, next_time, slot.disk_fault, max_d2);
+        disk_pass<false, false, false>(k, b, b + 1, box, next_box, slot.disk_fault, max_d2);
     };
     const bool wait_first = tid > 0;
     for (int b = b_first; b < b_last; ++b) {

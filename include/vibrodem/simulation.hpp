@@ -105,10 +105,10 @@ class Simulation {
   // kKicks: 0 = forces only; 1 = then v += a dt and drift (semi-implicit Euler);
   // 2 = then two half kicks (closing this step, opening the next) and drift (Verlet).
   template <bool kFriction, bool kCommit, int kKicks, bool kUniform = false>
-  void disk_forces(int b0, int b1, double time, double next_time, Fault& fault,
+  void disk_forces(int b0, int b1, const BoxState& b, const BoxState& nb, Fault& fault,
                    double& max_d2) noexcept;
   template <bool kFriction, bool kCommit, bool kUniform>
-  void disk_pass(int kicks, int b0, int b1, double time, double next_time, Fault& fault,
+  void disk_pass(int kicks, int b0, int b1, const BoxState& b, const BoxState& nb, Fault& fault,
                  double& max_d2) noexcept;
   void mark_near_walls(int b0, int b1, double t) noexcept;
   void mark_near_walls_band(std::size_t lo, std::size_t hi, double t) noexcept;

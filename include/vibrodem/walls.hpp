@@ -25,7 +25,10 @@ struct Drive {
   bool move_side_walls = true;
 
   BoxState at(double t) const noexcept {
-    const double s = std::sin(omega * t + phase), c = std::cos(omega * t + phase);
+    // A static box (amplitude 0) needs no sine.
+    const bool still = amplitude == 0;
+    const double s = still ? 0.0 : std::sin(omega * t + phase);
+    const double c = still ? 0.0 : std::cos(omega * t + phase);
     double a = amplitude, da = 0;
     if (ramp_time > 0 && t < ramp_time) {
       a = amplitude * (t / ramp_time);
