@@ -1,6 +1,9 @@
 // Leave-out variants of the shaken-bed step at N = 800 and 1600, each against BM_StepPhases of
 // the same N (same kept states, same windows) unless said otherwise:
 //   BM_Frictionless  contact.mu = wall.mu = 0: the engine drops the history and the spin.
+//   BM_GeneralSizes  the same bed on the general kernels, which read every disk's radius, mass
+//                    and inertia and every pair's contact distance and reduced mass (what a
+//                    bed of several sizes runs), instead of the one-size kernels.
 //   BM_StaticBox     no drive, the crystal at rest (about 4.4 contacts per disk): the public
 //                    API has no force-only call, so this is the proxy for the force loop (a
 //                    step = the force loop + the integrator, which is a few ns per disk).
@@ -42,6 +45,18 @@ void BM_Frictionless(benchmark::State& state) {
   auto sims = phase_sims(bed, static_cast<int>(state.range(1)), {"contact.mu=0", "wall.mu=0"});
   if (sims.front()->friction()) {
     state.SkipWithError("contact.mu = 0 did not switch friction off");
+    return;
+  }
+  windows(state, sims, window_steps(bed.derived), n);
+}
+
+void BM_GeneralSizes(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  const DrivenBed& bed = driven_bed(n, kCrystal);
+  auto sims = phase_sims(bed, static_cast<int>(state.range(1)), {});
+  for (auto& sim : sims) sim->allow_uniform_kernel(false);
+  if (sims.front()->uniform_kernel()) {
+    state.SkipWithError("allow_uniform_kernel(false) did not switch to the general kernels");
     return;
   }
   windows(state, sims, window_steps(bed.derived), n);
@@ -91,6 +106,13 @@ void n_threads(benchmark::internal::Benchmark* b) {
 }  // namespace
 
 BENCHMARK(BM_Frictionless)
+    ->Apply(n_threads)
+    ->Iterations(kPhases)
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond)
+    ->Apply(add_min_max);
+
+BENCHMARK(BM_GeneralSizes)
     ->Apply(n_threads)
     ->Iterations(kPhases)
     ->UseRealTime()

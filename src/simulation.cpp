@@ -121,10 +121,10 @@ void Simulation::init(const std::vector<DiskSpec>& disks) {
   pair_rc_.reserve(4 * n);
   xz_.assign(2 * n, 0.0);
   vw_.assign(4 * n, 0.0);
-  // A band holds about 2.8 pairs per disk; room for three times that before a rebuild
-  // would have to grow a batch.
+  // A band's list holds about 2.9 pairs per disk (hexagonal packing: 3); room for 3.5
+  // before a rebuild would have to grow a batch.
   batch_.assign(static_cast<std::size_t>(threads_), ContactBatch{});
-  for (auto& batch : batch_) batch.reserve(8 * n / static_cast<std::size_t>(bands_) + 64);
+  for (auto& batch : batch_) batch.reserve(7 * n / (2 * static_cast<std::size_t>(bands_)) + 64);
   cross_.reserve(4 * n);
   cross_force_.reserve(n);
   cross_in_.reserve(n);

@@ -230,6 +230,7 @@ def report(context, rows, machine_text):
     w("| variant | N | ns/particle-step (median) | min–max | full step | ratio | contacts/disk |")
     w("|---|---|---|---|---|---|---|")
     for fam, label in (("BM_Frictionless", "frictionless (mu = 0: no history, no spin)"),
+                       ("BM_GeneralSizes", "general kernels (per-disk sizes read, not the one size)"),
                        ("BM_StaticBox", "static box, bed at rest (force-loop proxy)")):
         for n in (800, 1600):
             r = find(rows, fam, N=n)
