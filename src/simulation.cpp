@@ -30,11 +30,12 @@ inline double min_value(double a, double b) { return b < a ? b : a; }
 
 int choose_threads(std::size_t n, int requested) {
   if (requested > 0) return requested;
-  // Below ~1200 disks a second thread gained in some runs and lost up to 11% in
-  // others (docs/performance.md): a step is a few microseconds and the two vCPUs
-  // share part of a core. Threads beyond the bands would have nothing to do.
+  // Below 1600 disks a second thread lost in some runs (at 1200: 0.90x on a random
+  // bed, docs/performance.md): the two vCPUs share a core's throughput, and the free
+  // flight gains nothing from a second thread here. Threads beyond the bands would have
+  // nothing to do.
   const int cores = std::max(1, omp_get_num_procs());
-  return n >= 1200 ? std::min(cores, band_count(n)) : 1;
+  return n >= 1600 ? std::min(cores, band_count(n)) : 1;
 }
 
 void record(Fault& f, Fault::Kind kind, std::int32_t id, double value) noexcept {
