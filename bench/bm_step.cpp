@@ -54,6 +54,9 @@ void BM_StepPhases(benchmark::State& state) {
   const DrivenBed& bed = driven_bed(n, static_cast<Init>(state.range(2)));
   auto sims = phase_sims(bed, threads);
   run_windows(state, sims, window_steps(bed.derived), n, nullptr);
+  // What the engine takes for this N when no thread count is given (the report checks
+  // that it is never slower than one thread).
+  state.counters["auto_threads"] = Simulation::automatic_threads(static_cast<std::size_t>(n));
 }
 
 void BM_PhaseProfile(benchmark::State& state) {

@@ -786,6 +786,8 @@ void Simulation::run_batch(int tid, std::int64_t steps, std::int64_t& done) {
   }
 }
 
+int Simulation::automatic_threads(std::size_t disks) { return choose_threads(disks, 0); }
+
 void Simulation::step() { advance(1); }
 
 void Simulation::advance(std::int64_t steps) {

@@ -133,6 +133,85 @@ def cpu_ns(row, n):
     return cpu / (total_steps * n) * 1e9
 
 
+def targets(w, rows):
+    """The targets of the speed issue, each with the number of this run that decides it."""
+    def ns(n, t, init=0):
+        r = find(rows, "BM_StepPhases", N=n, threads=t, init=init)
+        return r.stat("ns_per_particle_step") if r and not getattr(r, "error", None) else None
+
+    def verdict(ok):
+        return "–" if ok is None else ("met" if ok else "**not met**")
+
+    lines = []
+    a = ns(1600, 2)
+    lines.append(("N = 1600, 2 threads ≤ 5 ns", f"{fmt(a)} ns", None if a is None else a <= 5))
+    a = ns(1600, 1)
+    lines.append(("N = 1600, 1 thread ≤ 9 ns", f"{fmt(a)} ns", None if a is None else a <= 9))
+    one, two = ns(200, 1), ns(200, 2)
+    best = min(v for v in (one, two) if v is not None) if (one or two) else None
+    lines.append(("N = 200, best thread count ≤ 8 ns", f"{fmt(best)} ns (1 thread {fmt(one)}, 2 threads {fmt(two)})",
+                  None if best is None else best <= 8))
+    one, two = ns(1600, 1), ns(1600, 2)
+    sp = ratio(one, two)
+    lines.append(("2-thread speed-up ≥ 1.8 at N = 1600", f"{fmt(sp)}×", None if sp is None else sp >= 1.8))
+    worst, cells = None, []
+    for init in (0, 1):
+        for n in (200, 400, 800, 1200, 1600):
+            r = find(rows, "BM_StepPhases", N=n, threads=1, init=init)
+            auto = r.stat("auto_threads") if r else None
+            if not auto:
+                continue
+            t_auto, t_one = ns(n, int(auto), init), ns(n, 1, init)
+            q = ratio(t_auto, t_one)
+            if q is None:
+                continue
+            worst = q if worst is None else max(worst, q)
+            if auto > 1:
+                cells.append(f"N = {n} {INIT[init]}: {int(auto)} threads, {fmt(q)}× the 1-thread time")
+    auto_text = "; ".join(cells) if cells else "1 thread at every N measured"
+    lines.append(("automatic thread count never slower than 1 thread", auto_text + (f" (worst {fmt(worst)}×)" if worst else ""),
+                  None if worst is None else worst <= 1.0))
+    for n in (800, 1600):
+        a, b = find(rows, "BM_Replicas", N=n, replicas=1), find(rows, "BM_Replicas", N=n, replicas=2)
+        if a and b:
+            q = ratio(b.stat("particle_steps_per_second"), a.stat("particle_steps_per_second"))
+            lines.append((f"two replicas ≥ 1.9× one (N = {n})", f"{fmt(q)}×", None if q is None else q >= 1.9))
+    a = ns(1600, 2)
+    period = find(rows, "BM_StepPhases", N=1600, threads=2, init=0)
+    if a:
+        # 200 periods of 141,333 steps (dt = t_c/50) at the 2-thread cycle average; the observers
+        # cost within noise (BM_Observers), docs/performance.md runs the real thing.
+        minutes = 200 * 141333 * 1600 * a * 1e-9 / 60
+        lines.append(("200 periods at N = 1600 < 5 min on two cores (estimate from the 2-thread row)",
+                      f"≈ {fmt(minutes)} min", minutes < 5))
+    for n in (800, 1600):
+        r, base = find(rows, "BM_Frictionless", N=n), find(rows, "BM_StepPhases", N=n, threads=1, init=0)
+        if r and base:
+            q = ratio(r.stat("ns_per_particle_step"), base.stat("ns_per_particle_step"))
+            lines.append((f"frictionless cheaper than the full step (N = {n})", f"{fmt(q)}×", None if q is None else q < 1))
+        off, on = find(rows, "BM_Observers", N=n, on=0), find(rows, "BM_Observers", N=n, on=1)
+        if off and on:
+            q = ratio(on.stat("ns_per_particle_step"), off.stat("ns_per_particle_step"))
+            lines.append((f"observers off cost nothing: on / off (N = {n})", f"{fmt(q)}× (the difference is what they cost when on)", None))
+    r = find(rows, "BM_StepPhases", N=1600, threads=1, init=0)
+    if r:
+        lines.append(("memory per disk reported", f"{fmt(r.stat('bytes_per_disk'))} bytes at N = 1600, 1 thread (table below)", True))
+    lines.append(("no allocation in the step loop", "tests/unit/test_no_allocation.cpp (ctest), not a benchmark", None))
+    w("## Targets of the speed issue\n")
+    w("Decided by the medians of this run. Where the time goes: the cost over the drive cycle "
+      "(BM_PhaseProfile) below and the profile in docs/profiling.md; what two threads can get "
+      "from these two vCPUs: BM_CoreInterference (console.txt).\n")
+    w("| target | this run | |")
+    w("|---|---|---|")
+    for name, value, ok in lines:
+        w(f"| {name} | {value} | {verdict(ok)} |")
+    ci = [r for r in rows.values() if r.family == "BM_CoreInterference"]
+    for r in sorted(ci, key=lambda r: r.params.get("latency", 0)):
+        kind = "latency-bound chain" if r.params.get("latency") else "throughput-bound loop"
+        w(f"\nBM_CoreInterference, {kind}: two threads give {fmt(r.stat('speedup'))}× the throughput of one.")
+    w("")
+
+
 def report(context, rows, machine_text):
     out = []
     w = out.append
@@ -224,6 +303,8 @@ def report(context, rows, machine_text):
                 continue
             w(f"| {k} | " + " | ".join(cells) + " |")
         w("")
+
+    targets(w, rows)
 
     # Leave-outs.
     w("## Leave-out rows (1 thread, crystal-a; ratio to the full step of the same N)\n")

@@ -46,6 +46,9 @@ class Simulation {
   void step();
   void advance(std::int64_t steps);
 
+  // The thread count the engine takes for a bed of this many disks when none is asked for.
+  static int automatic_threads(std::size_t disks);
+
   std::int64_t step_count() const noexcept { return step_; }
   double time() const noexcept { return time_; }
   double dt() const noexcept { return dt_; }
