@@ -1,8 +1,8 @@
 // Gathering one band's touching pairs into a ContactBatch (internal to the kernel).
 //
 // The disks' kinematics are read from two interleaved mirrors of the particle columns
-// that the kernel keeps in step with them: (x, z) per slot, and (vx, vz, R w, R) per
-// slot. Building vectors from 16- and 32-byte loads of these records plus permutes is
+// that the kernel keeps (inside a batch of steps they are the state): (x, z) per slot,
+// and (vx, vz, omega, R) per slot. Building vectors from 16- and 32-byte loads of these records plus permutes is
 // much cheaper on these machines than hardware gathers from the separate columns
 // (PERF_NOTES.md). With AVX-512 (F, VL, BW, DQ) the loads and the compaction are
 // written with intrinsics; otherwise a portable version computes the same quantities
@@ -159,7 +159,7 @@ std::size_t touching_pairs(const PairColumns pc, const double* xz, std::size_t p
   return m;
 }
 
-// Stage 1b: relative velocity (v_a - v_c) and summed surface speed R_a w_a + R_c w_c
+// Stage 1b: relative velocity (v_a - v_c) and summed surface speed w_a R_a + w_c R_c
 // of the batch's pairs 0 .. m_pad (a multiple of kLanes).
 template <bool kFriction>
 void relative_velocities(const double* vw, std::size_t m_pad, ContactBatch& b) {
@@ -177,7 +177,12 @@ void relative_velocities(const double* vw, std::size_t m_pad, ContactBatch& b) {
     for (int j = 0; j < 4; ++j) {
       const __m512d ra = load2x4(vw, ia + 2 * j), rc = load2x4(vw, ic + 2 * j);
       v[j] = _mm512_sub_pd(ra, rc);
-      if constexpr (kFriction) v[j] = _mm512_mask_blend_pd(0x44, v[j], _mm512_add_pd(ra, rc));
+      if constexpr (kFriction) {
+        // (omega, R) -> (omega R, R omega) in each record: lane 2 is the surface speed.
+        const __m512d wa = _mm512_mul_pd(ra, _mm512_maskz_permute_pd(0xFF, ra, 0x66));
+        const __m512d wc = _mm512_mul_pd(rc, _mm512_maskz_permute_pd(0xFF, rc, 0x66));
+        v[j] = _mm512_mask_blend_pd(0x44, v[j], _mm512_add_pd(wa, wc));
+      }
     }
     const __m512d u0 = _mm512_permutex2var_pd(v[0], lo, v[1]);  // dvx 0-3, dvz 0-3
     const __m512d u1 = _mm512_permutex2var_pd(v[2], lo, v[3]);  // dvx 4-7, dvz 4-7
@@ -259,7 +264,10 @@ void relative_velocities(const double* vw, std::size_t m_pad, ContactBatch& b) {
     const auto a = static_cast<std::size_t>(ia[k]), c = static_cast<std::size_t>(ic[k]);
     dvx[k] = vw[4 * a] - vw[4 * c];
     dvz[k] = vw[4 * a + 1] - vw[4 * c + 1];
-    if constexpr (kFriction) spin[k] = vw[4 * a + 2] + vw[4 * c + 2];
+    if constexpr (kFriction) {
+      const double wa = vw[4 * a + 2] * vw[4 * a + 3], wc = vw[4 * c + 2] * vw[4 * c + 3];
+      spin[k] = wa + wc;
+    }
   }
 }
 

@@ -405,8 +405,18 @@ void Simulation::sync_mirror(std::size_t lo, std::size_t hi) noexcept {
     xz_[2 * i + 1] = p_.z[i];
     vw_[4 * i] = p_.vx[i];
     vw_[4 * i + 1] = p_.vz[i];
-    vw_[4 * i + 2] = p_.radius[i] * p_.omega[i];
+    vw_[4 * i + 2] = p_.omega[i];
     vw_[4 * i + 3] = p_.radius[i];
+  }
+}
+
+void Simulation::sync_columns(std::size_t lo, std::size_t hi) noexcept {
+  for (std::size_t i = lo; i < hi; ++i) {
+    p_.x[i] = xz_[2 * i];
+    p_.z[i] = xz_[2 * i + 1];
+    p_.vx[i] = vw_[4 * i];
+    p_.vz[i] = vw_[4 * i + 1];
+    p_.omega[i] = vw_[4 * i + 2];
   }
 }
 
@@ -440,7 +450,8 @@ void Simulation::mark_near_walls_band(std::size_t lo, std::size_t hi, double t) 
 // pair order), then the walls for the disks marked near one; then, with kKicks > 0,
 // the kicks and the drift of velocity Verlet or semi-implicit Euler, the displacement
 // since the list build, and the wall marks for the next step. b is the box at this
-// step's time, nb at the next step's. Only the disk's own thread writes the disk.
+// step's time, nb at the next step's. Only the disk's own thread writes the disk. It
+// reads and writes positions, velocities and spins in the mirrors xz_ and vw_.
 template <bool kFriction, bool kCommit, int kKicks, bool kUniform>
 void Simulation::disk_forces(int b0, int b1, const BoxState& b, const BoxState& nb, Fault& fault,
                              double& max_d2) noexcept {
@@ -449,11 +460,7 @@ void Simulation::disk_forces(int b0, int b1, const BoxState& b, const BoxState& 
   const double dt = dt_, max_overlap = max_overlap_;
   const double kick = kKicks == 1 ? dt_ : 0.5 * dt_;
   const LinearSpringDashpot wm = wall_model_;
-  double* __restrict x = p_.x.data();
-  double* __restrict z = p_.z.data();
-  double* __restrict vx = p_.vx.data();
-  double* __restrict vz = p_.vz.data();
-  double* __restrict om = p_.omega.data();
+  // Positions, velocities and spins: the mirrors (the state inside a batch, see run_batch).
   const double* __restrict rad = p_.radius.data();
   const double* __restrict mass = p_.mass.data();
   const double* __restrict inv_m = p_.inv_mass.data();
@@ -493,7 +500,8 @@ void Simulation::disk_forces(int b0, int b1, const BoxState& b, const BoxState& 
   // that does not touch adds nothing).
   for (std::size_t i = lo; i < hi; ++i) {
     if (!(flags[i] & kNearWall)) continue;
-    const double xi = x[i], zi = z[i], ri = rad[i], vxi = vx[i], vzi = vz[i];
+    const double xi = mxz[2 * i], zi = mxz[2 * i + 1], ri = rad[i];
+    const double vxi = mvw[4 * i], vzi = mvw[4 * i + 1];
     double f_x = fx[i], f_z = fz[i], torque = kFriction ? tq[i] : 0.0;
     const double gap =
         std::min(std::min(xi - b.x_left, b.x_right - xi), std::min(zi - b.z_bottom, b.z_lid - zi)) -
@@ -520,7 +528,7 @@ void Simulation::disk_forces(int b0, int b1, const BoxState& b, const BoxState& 
       geo.m_eff = mass[i];
       double f_n, f_t = 0.0;
       if constexpr (kFriction) {
-        geo.v_t = -vxi * nz + dvz * nx - ri * om[i];
+        geo.v_t = -vxi * nz + dvz * nx - ri * mvw[4 * i + 2];
         double spring = wall_xi[w][i];
         const ContactForce cf = wm.evaluate(geo, spring, dt);
         if (kCommit) wall_xi[w][i] = spring;
@@ -558,29 +566,24 @@ void Simulation::disk_forces(int b0, int b1, const BoxState& b, const BoxState& 
         const double im = kUniform ? u.inv_mass : inv_m[i];
         const double ri = kUniform ? u.radius : rad[i];
         const double ax = fx[i] * im, az = fz[i] * im;
-        double ux = vx[i], uz = vz[i];
+        double ux = mvw[4 * i], uz = mvw[4 * i + 1];
         if constexpr (kKicks == 2) {
           ux += ax * kick;
           uz += az * kick;
         }
         ux += ax * kick;
         uz += az * kick;
-        vx[i] = ux;
-        vz[i] = uz;
-        if constexpr (kFriction) {
-          const double alpha = tq[i] * (kUniform ? u.inv_inertia : inv_i[i]);
-          double w = om[i];
-          if constexpr (kKicks == 2) w += alpha * kick;
-          om[i] = w + alpha * kick;
-        }
-        const double nx = x[i] + ux * dt, nz = z[i] + uz * dt;
-        x[i] = nx;
-        z[i] = nz;
-        mxz[2 * i] = nx;
-        mxz[2 * i + 1] = nz;
         mvw[4 * i] = ux;
         mvw[4 * i + 1] = uz;
-        if constexpr (kFriction) mvw[4 * i + 2] = ri * om[i];
+        if constexpr (kFriction) {
+          const double alpha = tq[i] * (kUniform ? u.inv_inertia : inv_i[i]);
+          double w = mvw[4 * i + 2];
+          if constexpr (kKicks == 2) w += alpha * kick;
+          mvw[4 * i + 2] = w + alpha * kick;
+        }
+        const double nx = mxz[2 * i] + ux * dt, nz = mxz[2 * i + 1] + uz * dt;
+        mxz[2 * i] = nx;
+        mxz[2 * i + 1] = nz;
         const double dx = nx - x0[i], dz = nz - z0[i];
         const double d2 = dx * dx + dz * dz;
         worst = d2 > worst ? d2 : worst;
@@ -700,6 +703,11 @@ void Simulation::run_batch(int tid, std::int64_t steps, std::int64_t& done) {
   // pairs reach beyond the next band (tiny bands) make every disk pass wait for the
   // pair passes of all threads below.
   const int b_first = thread_band_[t], b_last = thread_band_[t + 1];
+  // Fills this thread's disks of the columns back from the mirrors (its bands as they are
+  // now: a rebuild may move the band edges).
+  const auto sync_own_columns = [&] {
+    sync_columns(band_[static_cast<std::size_t>(b_first)], band_[static_cast<std::size_t>(b_last)]);
+  };
   const auto wait_below = [&](std::int64_t seq) {
     for (int below = adjacent_ ? tid - 1 : 0; below < tid; ++below) {
       const auto& flag = pipeline_[static_cast<std::size_t>(below)].pairs_done;
@@ -711,6 +719,7 @@ void Simulation::run_batch(int tid, std::int64_t steps, std::int64_t& done) {
     barrier_.wait(sense);
     if (any_fault(&ThreadSlot::disk_fault) || any_fault(&ThreadSlot::pair_fault)) {
       if (tid == 0) done = s;  // the failed step counts as done
+      sync_own_columns();
       return;
     }
     // Maxima of the previous step, in the buffer no thread writes during this one.
@@ -722,6 +731,7 @@ void Simulation::run_batch(int tid, std::int64_t steps, std::int64_t& done) {
       barrier_.wait(sense);  // everyone has read the maxima before they change
       if (tid == 0) {
         const int every = scene_.neighbor.resort_every;
+        sync_columns(0, p_.size());  // the list is built (and re-sorted) from the columns
         rebuild_impl(every > 0 && rebuilds_since_resort_ >= every, q, tick);
       }
       barrier_.wait(sense);
@@ -772,6 +782,7 @@ void Simulation::run_batch(int tid, std::int64_t steps, std::int64_t& done) {
   }
   barrier_.wait(sense);
   if (tid == 0) done = steps;
+  sync_own_columns();
   if (any_fault(&ThreadSlot::disk_fault) || any_fault(&ThreadSlot::pair_fault)) return;
   // Closing half kick of the last step: the state is synchronised again.
   if (verlet_) {

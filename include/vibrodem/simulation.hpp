@@ -103,8 +103,9 @@ class Simulation {
   template <bool kFriction, bool kCommit, bool kUniform = false>
   void pair_forces(int b0, int b1, int q, std::uint32_t tick, ContactBatch& batch,
                    Fault& fault) noexcept;
-  // Copies slots lo .. hi of the particle columns into the mirrors xz_ and vw_.
+  // Copies slots lo .. hi of the particle columns into the mirrors xz_ and vw_, and back.
   void sync_mirror(std::size_t lo, std::size_t hi) noexcept;
+  void sync_columns(std::size_t lo, std::size_t hi) noexcept;
   // kKicks: 0 = forces only; 1 = then v += a dt and drift (semi-implicit Euler);
   // 2 = then two half kicks (closing this step, opening the next) and drift (Verlet).
   template <bool kFriction, bool kCommit, int kKicks, bool kUniform = false>
@@ -161,10 +162,12 @@ class Simulation {
   std::vector<double> pair_d_;                // contact distance R_a + R_c of pair p
   std::vector<double> pair_meff_;             // m_a m_c / (m_a + m_c) of pair p
   std::vector<double> pair_ra_, pair_rc_;     // R_a and R_c of pair p
-  // Mirrors of the particle columns, interleaved per slot for the pair pass's vector
-  // loads (src/pair_gather.hpp): (x, z) and (vx, vz, R w, R). Kept in step with the
-  // columns by the disk pass's drift, the opening kick of a batch, every re-sort and
-  // evaluate_all_forces (sync_mirror); nothing else reads them.
+  // Mirrors of the particle columns, interleaved per slot for the kernels' vector loads
+  // (src/pair_gather.hpp): (x, z) and (vx, vz, omega, R). Inside a batch of steps they
+  // are the state: run_batch fills them from the columns after its opening kick, the
+  // disk passes advance them, and the columns are filled back before a rebuild, when
+  // the batch stops on a fault and before the closing half kick. evaluate_all_forces
+  // fills them from the columns.
   AlignedVector<double> xz_, vw_;
   // Per thread: its band's touching pairs of the step, gathered for the contact law.
   std::vector<ContactBatch> batch_;
