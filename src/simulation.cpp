@@ -307,23 +307,23 @@ void Simulation::pair_forces(int b0, int b1, int q, std::uint32_t tick, ContactB
     // Stage 2: the contact law, lane-parallel over contiguous columns (no branches, no
     // stores to the disks), into per-contact results.
     double worst_overlap = 0.0;
+    const double* __restrict in_rx = batch.rx.data();
+    const double* __restrict in_rz = batch.rz.data();
+    const double* __restrict in_d = batch.d.data();
+    const double* __restrict in_meff = batch.m_eff.data();
+    const double* __restrict in_ra = batch.r_a.data();
+    const double* __restrict in_rc = batch.r_c.data();
+    const double* __restrict in_xi = batch.spring.data();
+    const double* __restrict in_dvx = batch.dvx.data();
+    const double* __restrict in_dvz = batch.dvz.data();
+    const double* __restrict in_spin = batch.spin.data();
+    double* __restrict out_px = batch.px.data();
+    double* __restrict out_pz = batch.pz.data();
+    double* __restrict out_ta = batch.ta.data();
+    double* __restrict out_tc = batch.tc.data();
+    double* __restrict out_xi = batch.spring_new.data();
+    double* __restrict out_ov = batch.overlap.data();
     {
-      const double* __restrict in_rx = batch.rx.data();
-      const double* __restrict in_rz = batch.rz.data();
-      const double* __restrict in_d = batch.d.data();
-      const double* __restrict in_meff = batch.m_eff.data();
-      const double* __restrict in_ra = batch.r_a.data();
-      const double* __restrict in_rc = batch.r_c.data();
-      const double* __restrict in_xi = batch.spring.data();
-      const double* __restrict in_dvx = batch.dvx.data();
-      const double* __restrict in_dvz = batch.dvz.data();
-      const double* __restrict in_spin = batch.spin.data();
-      double* __restrict out_px = batch.px.data();
-      double* __restrict out_pz = batch.pz.data();
-      double* __restrict out_ta = batch.ta.data();
-      double* __restrict out_tc = batch.tc.data();
-      double* __restrict out_xi = batch.spring_new.data();
-      double* __restrict out_ov = batch.overlap.data();
 #pragma omp simd reduction(max : worst_overlap)
       for (std::size_t k = 0; k < m_pad; ++k) {
         const double rx = in_rx[k], rz = in_rz[k], d = kUniform ? u.d : in_d[k];
@@ -363,37 +363,30 @@ void Simulation::pair_forces(int b0, int b1, int q, std::uint32_t tick, ContactB
     const std::int32_t* __restrict in_p = batch.pair.data();
     const std::int32_t* __restrict in_a = batch.a.data();
     const std::int32_t* __restrict in_c = batch.c.data();
-    const double* __restrict res_px = batch.px.data();
-    const double* __restrict res_pz = batch.pz.data();
-    const double* __restrict res_ta = batch.ta.data();
-    const double* __restrict res_tc = batch.tc.data();
-    const double* __restrict res_xi = batch.spring_new.data();
-    const double* __restrict res_ov = batch.overlap.data();
-    const double* __restrict res_d = batch.d.data();
     if (worst_overlap > 0.0) {  // (rare) some contact breaks safety.max_overlap
       for (std::size_t k = 0; k < m; ++k)
-        if (res_ov[k] > 0.0)
-          record(fault, Fault::kOverlap, id[in_a[k]], res_ov[k] / (kUniform ? u.d : res_d[k]));
+        if (out_ov[k] > 0.0)
+          record(fault, Fault::kOverlap, id[in_a[k]], out_ov[k] / (kUniform ? u.d : in_d[k]));
     }
     for (std::size_t k = 0; k < m; ++k) {
       const auto p = static_cast<std::size_t>(in_p[k]);
       const auto a = static_cast<std::size_t>(in_a[k]), c = static_cast<std::size_t>(in_c[k]);
-      const double px = res_px[k], pz = res_pz[k];
+      const double px = out_px[k], pz = out_pz[k];
       fx[a] += px;
       fz[a] += pz;
       if constexpr (kFriction) {
-        tq[a] -= res_ta[k];
+        tq[a] -= out_ta[k];
         if constexpr (kCommit) {
-          xi_new[p] = res_xi[k];
+          xi_new[p] = out_xi[k];
           stamp_new[p] = tick + 1;
         }
       }
       if (c < hi) {
         fx[c] -= px;
         fz[c] -= pz;
-        if constexpr (kFriction) tq[c] -= res_tc[k];
+        if constexpr (kFriction) tq[c] -= out_tc[k];
       } else {
-        cf_out[cross[p]] = CrossForce{-px, -pz, kFriction ? -res_tc[k] : 0.0};
+        cf_out[cross[p]] = CrossForce{-px, -pz, kFriction ? -out_tc[k] : 0.0};
       }
     }
   }
