@@ -126,6 +126,7 @@ void Simulation::init(const std::vector<DiskSpec>& disks) {
   // before a rebuild would have to grow a batch.
   batch_.assign(static_cast<std::size_t>(threads_), ContactBatch{});
   for (auto& batch : batch_) batch.reserve(7 * n / (2 * static_cast<std::size_t>(bands_)) + 64);
+  for (auto& batch : batch_) batch.near_wall.assign(n + 1, 0);
   cross_.reserve(4 * n);
   cross_force_.reserve(n);
   cross_in_.reserve(n);
@@ -446,8 +447,8 @@ void Simulation::mark_near_walls_band(std::size_t lo, std::size_t hi, double t) 
 // step's time, nb at the next step's. Only the disk's own thread writes the disk. It
 // reads and writes positions, velocities and spins in the mirrors xz_ and vw_.
 template <bool kFriction, bool kCommit, int kKicks, bool kUniform>
-void Simulation::disk_forces(int b0, int b1, const BoxState& b, const BoxState& nb, Fault& fault,
-                             double& max_d2) noexcept {
+void Simulation::disk_forces(int b0, int b1, const BoxState& b, const BoxState& nb,
+                             std::int32_t* near, Fault& fault, double& max_d2) noexcept {
   const std::size_t lo = band_[static_cast<std::size_t>(b0)];
   const std::size_t hi = band_[static_cast<std::size_t>(b1)];
   const double dt = dt_, max_overlap = max_overlap_;
@@ -490,9 +491,15 @@ void Simulation::disk_forces(int b0, int b1, const BoxState& b, const BoxState& 
   }
 
   // Walls, for the disks marked near one (a superset of those touching: a wall
-  // that does not touch adds nothing).
+  // that does not touch adds nothing). The marked disks are listed first without a
+  // branch (a branch per disk mispredicts at every disk by a side wall).
+  std::size_t marked = 0;
   for (std::size_t i = lo; i < hi; ++i) {
-    if (!(flags[i] & kNearWall)) continue;
+    near[marked] = static_cast<std::int32_t>(i);
+    marked += (flags[i] & kNearWall) != 0 ? 1 : 0;
+  }
+  for (std::size_t j = 0; j < marked; ++j) {
+    const auto i = static_cast<std::size_t>(near[j]);
     const double xi = mxz[2 * i], zi = mxz[2 * i + 1], ri = rad[i];
     const double vxi = mvw[4 * i], vzi = mvw[4 * i + 1];
     double f_x = fx[i], f_z = fz[i], torque = kFriction ? tq[i] : 0.0;
@@ -592,14 +599,14 @@ void Simulation::disk_forces(int b0, int b1, const BoxState& b, const BoxState& 
 }
 
 template <bool kFriction, bool kCommit, bool kUniform>
-void Simulation::disk_pass(int kicks, int b0, int b1, const BoxState& b, const BoxState& nb, Fault& fault,
-                           double& max_d2) noexcept {
+void Simulation::disk_pass(int kicks, int b0, int b1, const BoxState& b, const BoxState& nb,
+                           std::int32_t* near, Fault& fault, double& max_d2) noexcept {
   if (kicks == 2)
-    disk_forces<kFriction, kCommit, 2, kUniform>(b0, b1, b, nb, fault, max_d2);
+    disk_forces<kFriction, kCommit, 2, kUniform>(b0, b1, b, nb, near, fault, max_d2);
   else if (kicks == 1)
-    disk_forces<kFriction, kCommit, 1, kUniform>(b0, b1, b, nb, fault, max_d2);
+    disk_forces<kFriction, kCommit, 1, kUniform>(b0, b1, b, nb, near, fault, max_d2);
   else
-    disk_forces<kFriction, kCommit, 0, kUniform>(b0, b1, b, nb, fault, max_d2);
+    disk_forces<kFriction, kCommit, 0, kUniform>(b0, b1, b, nb, near, fault, max_d2);
 }
 
 void Simulation::evaluate_all_forces(bool commit) {
@@ -611,16 +618,16 @@ void Simulation::evaluate_all_forces(bool commit) {
   if (friction_) {
     if (commit) {
       pair_forces<true, true>(0, bands_, parity_, tick_, batch_[0], fault);
-      disk_forces<true, true, 0>(0, bands_, box, box, fault, unused);
+      disk_forces<true, true, 0>(0, bands_, box, box, batch_[0].near_wall.data(), fault, unused);
       parity_ ^= 1;
       ++tick_;
     } else {
       pair_forces<true, false>(0, bands_, parity_, tick_, batch_[0], fault);
-      disk_forces<true, false, 0>(0, bands_, box, box, fault, unused);
+      disk_forces<true, false, 0>(0, bands_, box, box, batch_[0].near_wall.data(), fault, unused);
     }
   } else {
     pair_forces<false, false>(0, bands_, parity_, tick_, batch_[0], fault);
-    disk_forces<false, false, 0>(0, bands_, box, box, fault, unused);
+    disk_forces<false, false, 0>(0, bands_, box, box, batch_[0].near_wall.data(), fault, unused);
   }
   if (fault.kind != Fault::kNone) raise(fault);
 }
@@ -747,13 +754,13 @@ void Simulation::run_batch(int tid, std::int64_t steps, std::int64_t& done) {
     };
     const auto disks = [&](int b) {
       if (friction_ && uniform)
-        disk_pass<true, true, true>(k, b, b + 1, box, next_box, slot.disk_fault, max_d2);
+        disk_pass<true, true, true>(k, b, b + 1, box, next_box, batch.near_wall.data(), slot.disk_fault, max_d2);
       else if (friction_)
-        disk_pass<true, true, false>(k, b, b + 1, box, next_box, slot.disk_fault, max_d2);
+        disk_pass<true, true, false>(k, b, b + 1, box, next_box, batch.near_wall.data(), slot.disk_fault, max_d2);
       else if (uniform)
-        disk_pass<false, false, true>(k, b, b + 1, box, next_box, slot.disk_fault, max_d2);
+        disk_pass<false, false, true>(k, b, b + 1, box, next_box, batch.near_wall.data(), slot.disk_fault, max_d2);
       else
-        disk_pass<false, false, false>(k, b, b + 1, box, next_box, slot.disk_fault, max_d2);
+        disk_pass<false, false, false>(k, b, b + 1, box, next_box, batch.near_wall.data(), slot.disk_fault, max_d2);
     };
     const bool wait_first = tid > 0;
     for (int b = b_first; b < b_last; ++b) {
@@ -791,6 +798,36 @@ void Simulation::run_batch(int tid, std::int64_t steps, std::int64_t& done) {
 }
 
 int Simulation::automatic_threads(std::size_t disks) { return choose_threads(disks, 0); }
+
+void Simulation::probe_pair_pass() {
+  Fault fault;
+  sync_mirror(0, p_.size());
+  const bool uniform = uniform_kernel();
+  if (friction_ && uniform)
+    pair_forces<true, false, true>(0, bands_, parity_, tick_, batch_[0], fault);
+  else if (friction_)
+    pair_forces<true, false, false>(0, bands_, parity_, tick_, batch_[0], fault);
+  else if (uniform)
+    pair_forces<false, false, true>(0, bands_, parity_, tick_, batch_[0], fault);
+  else
+    pair_forces<false, false, false>(0, bands_, parity_, tick_, batch_[0], fault);
+}
+
+void Simulation::probe_disk_pass() {
+  Fault fault;
+  double max_d2 = 0.0;
+  const BoxState b = drive_.at(time_), nb = drive_.at(time_ + dt_);
+  const int kicks = verlet_ ? 2 : 1;
+  const bool uniform = uniform_kernel();
+  if (friction_ && uniform)
+    disk_pass<true, false, true>(kicks, 0, bands_, b, nb, batch_[0].near_wall.data(), fault, max_d2);
+  else if (friction_)
+    disk_pass<true, false, false>(kicks, 0, bands_, b, nb, batch_[0].near_wall.data(), fault, max_d2);
+  else if (uniform)
+    disk_pass<false, false, true>(kicks, 0, bands_, b, nb, batch_[0].near_wall.data(), fault, max_d2);
+  else
+    disk_pass<false, false, false>(kicks, 0, bands_, b, nb, batch_[0].near_wall.data(), fault, max_d2);
+}
 
 void Simulation::step() { advance(1); }
 

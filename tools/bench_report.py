@@ -7,7 +7,8 @@ Reads Google Benchmark JSON with aggregates (median, min, max, ... over repetiti
 tools/run_bench.sh writes it) or plain repetitions (aggregated here). Tables:
 headline ns per particle-step (BM_StepPhases) by N x threads x initial state against the
 LAMMPS figures of PERF_NOTES.md, the whole-period check (BM_StepPeriod), the cost over the
-drive cycle (BM_PhaseProfile), the leave-out rows, replicas, neighbour list, history, memory.
+drive cycle (BM_PhaseProfile), the targets of the speed issue, the leave-out rows, replicas,
+the two passes on their own, neighbour list, history, memory.
 """
 import argparse
 import json
@@ -351,6 +352,21 @@ def report(context, rows, machine_text):
               f"({fmt(b.stat('particle_steps_per_second', 'min') / 1e6)}–"
               f"{fmt(b.stat('particle_steps_per_second', 'max') / 1e6)}) | {fmt(ratio(tb, ta))}× | "
               f"{fmt(st)}× |")
+        w("")
+
+    # The two passes of a step on their own.
+    passes = [r for r in rows.values() if r.family in ("BM_PairPass", "BM_DiskPass") and not getattr(r, "error", None)]
+    if passes:
+        w("## The two passes on their own (BM_PairPass, BM_DiskPass; 1 thread, every band)\n")
+        w("From kept states of the crystal-A bed: phase 2 of 32 is free flight, 14 the bed on the plate. "
+          "On their own the passes run over all bands one after the other, so their data come from L2 at "
+          "large N; in a step each band's disk pass follows its pair pass on data still in L1.\n")
+        w("| pass | N | phase | ns per disk (median) | min–max | contacts/disk |")
+        w("|---|---|---|---|---|---|")
+        for r in sorted(passes, key=lambda r: (r.family, r.params.get("N", 0), r.params.get("phase", 0))):
+            label = "pair pass (force loop)" if r.family == "BM_PairPass" else "disk pass (integration)"
+            w(f"| {label} | {r.params.get('N')} | {r.params.get('phase')} | {fmt(r.stat('ns_per_disk'))} | "
+              f"{rng(r, 'ns_per_disk')} | {fmt(r.stat('contacts_per_disk'))} |")
         w("")
 
     # Neighbour list and history.

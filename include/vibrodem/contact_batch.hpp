@@ -24,6 +24,8 @@ struct ContactBatch {
   // Results: force on the first disk (x, z), torques R_a f_t and R_c f_t, new spring,
   // and the overlap where it breaks safety.max_overlap (else 0).
   std::vector<double> px, pz, ta, tc, spring_new, overlap;
+  // The disk pass's list of the disks marked near a wall (one entry per disk, plus one).
+  std::vector<std::int32_t> near_wall;
 
   // Room for a band of up to `pairs` pairs (the vector stores may write a whole vector
   // past the last pair).
@@ -38,7 +40,7 @@ struct ContactBatch {
     touch.resize(pairs + 2 * kLanes);
   }
   std::size_t bytes() const noexcept {
-    return touch.capacity() + pair.capacity() * 3 * sizeof(std::int32_t) +
+    return touch.capacity() + (pair.capacity() * 3 + near_wall.capacity()) * sizeof(std::int32_t) +
            rx.capacity() * 16 * sizeof(double);
   }
 

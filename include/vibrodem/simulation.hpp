@@ -81,6 +81,15 @@ class Simulation {
   // Rebuild the neighbour list now (and re-sort by cell if resort is true).
   void rebuild(bool resort);
 
+  // Entry points for the kernel micro-benchmarks (bench/bm_kernels.cpp), on the calling
+  // thread over every band. probe_pair_pass: the pair pass (force loop) of the current
+  // state, springs not advanced. probe_disk_pass: the disk pass (cross shares, walls, the
+  // two half kicks and the drift) with the forces there, on the mirrors, from the state
+  // of the last probe_pair_pass or refresh. Both overwrite the forces; use them on a
+  // Simulation that is not stepped afterwards.
+  void probe_pair_pass();
+  void probe_disk_pass();
+
   void fill_snapshot(Snapshot& s) const;
   Snapshot snapshot() const;
   double kinetic_energy() const;    // translational + rotational
@@ -109,11 +118,12 @@ class Simulation {
   // kKicks: 0 = forces only; 1 = then v += a dt and drift (semi-implicit Euler);
   // 2 = then two half kicks (closing this step, opening the next) and drift (Verlet).
   template <bool kFriction, bool kCommit, int kKicks, bool kUniform = false>
-  void disk_forces(int b0, int b1, const BoxState& b, const BoxState& nb, Fault& fault,
-                   double& max_d2) noexcept;
+  // near: room for one slot per disk of the bands, plus one.
+  void disk_forces(int b0, int b1, const BoxState& b, const BoxState& nb, std::int32_t* near,
+                   Fault& fault, double& max_d2) noexcept;
   template <bool kFriction, bool kCommit, bool kUniform>
-  void disk_pass(int kicks, int b0, int b1, const BoxState& b, const BoxState& nb, Fault& fault,
-                 double& max_d2) noexcept;
+  void disk_pass(int kicks, int b0, int b1, const BoxState& b, const BoxState& nb,
+                 std::int32_t* near, Fault& fault, double& max_d2) noexcept;
   void mark_near_walls(int b0, int b1, double t) noexcept;
   void mark_near_walls_band(std::size_t lo, std::size_t hi, double t) noexcept;
   void evaluate_all_forces(bool commit);
