@@ -26,8 +26,9 @@ std::unique_ptr<Simulation> kept_state(benchmark::State& state) {
 void BM_PairPass(benchmark::State& state) {
   auto sim = kept_state(state);
   for (auto _ : state) sim->probe_pair_pass();
+  // An inverted rate is seconds per disk; counted in units of 1e9 disks it is ns per disk.
   state.counters["ns_per_disk"] = benchmark::Counter(
-      static_cast<double>(state.iterations()) * static_cast<double>(state.range(0)),
+      static_cast<double>(state.iterations()) * static_cast<double>(state.range(0)) * 1e-9,
       benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
   state.counters["contacts_per_disk"] =
       static_cast<double>(sim->contact_count()) / static_cast<double>(state.range(0));
@@ -45,8 +46,9 @@ void BM_DiskPass(benchmark::State& state) {
       state.ResumeTiming();
     }
   }
+  // An inverted rate is seconds per disk; counted in units of 1e9 disks it is ns per disk.
   state.counters["ns_per_disk"] = benchmark::Counter(
-      static_cast<double>(state.iterations()) * static_cast<double>(state.range(0)),
+      static_cast<double>(state.iterations()) * static_cast<double>(state.range(0)) * 1e-9,
       benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
 
