@@ -599,14 +599,43 @@ void Simulation::disk_forces(int b0, int b1, const BoxState& b, const BoxState& 
 }
 
 template <bool kFriction, bool kCommit, bool kUniform>
-void Simulation::disk_pass(int kicks, int b0, int b1, const BoxState& b, const BoxState& nb,
-                           std::int32_t* near, Fault& fault, double& max_d2) noexcept {
+void Simulation::disk_kicks(int kicks, int b0, int b1, const BoxState& b, const BoxState& nb,
+                            std::int32_t* near, Fault& fault, double& max_d2) noexcept {
   if (kicks == 2)
     disk_forces<kFriction, kCommit, 2, kUniform>(b0, b1, b, nb, near, fault, max_d2);
   else if (kicks == 1)
     disk_forces<kFriction, kCommit, 1, kUniform>(b0, b1, b, nb, near, fault, max_d2);
   else
     disk_forces<kFriction, kCommit, 0, kUniform>(b0, b1, b, nb, near, fault, max_d2);
+}
+
+// The passes with this scene's compile-time features: friction (springs written when
+// kCommit) or none, and the one-size kernels when `uniform`.
+template <bool kCommit>
+void Simulation::pair_pass(bool uniform, int b0, int b1, int q, std::uint32_t tick,
+                           ContactBatch& batch, Fault& fault) noexcept {
+  if (friction_ && uniform)
+    pair_forces<true, kCommit, true>(b0, b1, q, tick, batch, fault);
+  else if (friction_)
+    pair_forces<true, kCommit, false>(b0, b1, q, tick, batch, fault);
+  else if (uniform)
+    pair_forces<false, false, true>(b0, b1, q, tick, batch, fault);
+  else
+    pair_forces<false, false, false>(b0, b1, q, tick, batch, fault);
+}
+
+template <bool kCommit>
+void Simulation::disk_pass(bool uniform, int kicks, int b0, int b1, const BoxState& b,
+                           const BoxState& nb, std::int32_t* near, Fault& fault,
+                           double& max_d2) noexcept {
+  if (friction_ && uniform)
+    disk_kicks<true, kCommit, true>(kicks, b0, b1, b, nb, near, fault, max_d2);
+  else if (friction_)
+    disk_kicks<true, kCommit, false>(kicks, b0, b1, b, nb, near, fault, max_d2);
+  else if (uniform)
+    disk_kicks<false, false, true>(kicks, b0, b1, b, nb, near, fault, max_d2);
+  else
+    disk_kicks<false, false, false>(kicks, b0, b1, b, nb, near, fault, max_d2);
 }
 
 void Simulation::evaluate_all_forces(bool commit) {
@@ -743,24 +772,11 @@ void Simulation::run_batch(int tid, std::int64_t steps, std::int64_t& done) {
     const std::int64_t seq = s + 1;
     double max_d2 = 0.0;
     const auto pairs = [&](int b) {
-      if (friction_ && uniform)
-        pair_forces<true, true, true>(b, b + 1, q, tick, batch, slot.pair_fault);
-      else if (friction_)
-        pair_forces<true, true, false>(b, b + 1, q, tick, batch, slot.pair_fault);
-      else if (uniform)
-        pair_forces<false, false, true>(b, b + 1, q, tick, batch, slot.pair_fault);
-      else
-        pair_forces<false, false, false>(b, b + 1, q, tick, batch, slot.pair_fault);
+      pair_pass<true>(uniform, b, b + 1, q, tick, batch, slot.pair_fault);
     };
     const auto disks = [&](int b) {
-      if (friction_ && uniform)
-        disk_pass<true, true, true>(k, b, b + 1, box, next_box, batch.near_wall.data(), slot.disk_fault, max_d2);
-      else if (friction_)
-        disk_pass<true, true, false>(k, b, b + 1, box, next_box, batch.near_wall.data(), slot.disk_fault, max_d2);
-      else if (uniform)
-        disk_pass<false, false, true>(k, b, b + 1, box, next_box, batch.near_wall.data(), slot.disk_fault, max_d2);
-      else
-        disk_pass<false, false, false>(k, b, b + 1, box, next_box, batch.near_wall.data(), slot.disk_fault, max_d2);
+      disk_pass<true>(uniform, k, b, b + 1, box, next_box, batch.near_wall.data(), slot.disk_fault,
+                      max_d2);
     };
     const bool wait_first = tid > 0;
     for (int b = b_first; b < b_last; ++b) {
@@ -802,31 +818,15 @@ int Simulation::automatic_threads(std::size_t disks) { return choose_threads(dis
 void Simulation::probe_pair_pass() {
   Fault fault;
   sync_mirror(0, p_.size());
-  const bool uniform = uniform_kernel();
-  if (friction_ && uniform)
-    pair_forces<true, false, true>(0, bands_, parity_, tick_, batch_[0], fault);
-  else if (friction_)
-    pair_forces<true, false, false>(0, bands_, parity_, tick_, batch_[0], fault);
-  else if (uniform)
-    pair_forces<false, false, true>(0, bands_, parity_, tick_, batch_[0], fault);
-  else
-    pair_forces<false, false, false>(0, bands_, parity_, tick_, batch_[0], fault);
+  pair_pass<false>(uniform_kernel(), 0, bands_, parity_, tick_, batch_[0], fault);
 }
 
 void Simulation::probe_disk_pass() {
   Fault fault;
   double max_d2 = 0.0;
   const BoxState b = drive_.at(time_), nb = drive_.at(time_ + dt_);
-  const int kicks = verlet_ ? 2 : 1;
-  const bool uniform = uniform_kernel();
-  if (friction_ && uniform)
-    disk_pass<true, false, true>(kicks, 0, bands_, b, nb, batch_[0].near_wall.data(), fault, max_d2);
-  else if (friction_)
-    disk_pass<true, false, false>(kicks, 0, bands_, b, nb, batch_[0].near_wall.data(), fault, max_d2);
-  else if (uniform)
-    disk_pass<false, false, true>(kicks, 0, bands_, b, nb, batch_[0].near_wall.data(), fault, max_d2);
-  else
-    disk_pass<false, false, false>(kicks, 0, bands_, b, nb, batch_[0].near_wall.data(), fault, max_d2);
+  disk_pass<false>(uniform_kernel(), verlet_ ? 2 : 1, 0, bands_, b, nb, batch_[0].near_wall.data(),
+                   fault, max_d2);
 }
 
 void Simulation::step() { advance(1); }

@@ -122,7 +122,15 @@ class Simulation {
   void disk_forces(int b0, int b1, const BoxState& b, const BoxState& nb, std::int32_t* near,
                    Fault& fault, double& max_d2) noexcept;
   template <bool kFriction, bool kCommit, bool kUniform>
-  void disk_pass(int kicks, int b0, int b1, const BoxState& b, const BoxState& nb,
+  void disk_kicks(int kicks, int b0, int b1, const BoxState& b, const BoxState& nb,
+                  std::int32_t* near, Fault& fault, double& max_d2) noexcept;
+  // The two passes for this scene's features (friction or none; the one-size kernels when
+  // uniform), dispatched once per band.
+  template <bool kCommit>
+  void pair_pass(bool uniform, int b0, int b1, int q, std::uint32_t tick, ContactBatch& batch,
+                 Fault& fault) noexcept;
+  template <bool kCommit>
+  void disk_pass(bool uniform, int kicks, int b0, int b1, const BoxState& b, const BoxState& nb,
                  std::int32_t* near, Fault& fault, double& max_d2) noexcept;
   void mark_near_walls(int b0, int b1, double t) noexcept;
   void mark_near_walls_band(std::size_t lo, std::size_t hi, double t) noexcept;
