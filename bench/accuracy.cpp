@@ -59,7 +59,7 @@ struct Row {
   double wall_seconds = 0, particle_steps = 0;
 };
 
-// Linear spring-dashpot closed forms (SPEC.md): t_c and e_n, and the integral of |F_n| over
+// Linear spring-dashpot closed forms (docs/model.md): t_c and e_n, and the integral of |F_n| over
 // one contact entered at speed v0 (the tangential impulse of a sliding contact is mu times it).
 double contact_time(double k_n, double gamma_n, double m) {
   return kPi / std::sqrt(k_n / m - gamma_n * gamma_n / 4);

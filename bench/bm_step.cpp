@@ -1,5 +1,5 @@
-// Full time steps of the shaken bed of SPEC.md (Lx = 20, Lz = 100, Gamma = 2, omega = 1, paper
-// contact values, dt = t_c/50), averaged over the drive cycle.
+// Full time steps of the paper's shaken bed (docs/model.md: Lx = 20, Lz = 100, Gamma = 2, omega = 1,
+// paper contact values, dt = t_c/50), averaged over the drive cycle.
 //
 // The cost of a step changes strongly over a period (impact vs free flight), so every timed
 // figure here covers the whole cycle:

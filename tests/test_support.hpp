@@ -26,7 +26,7 @@ inline double disk_mass(const Scene& s, double diameter) {
   return s.particles.density * kPi * diameter * diameter / 4.0;
 }
 
-// Linear spring-dashpot closed forms (SPEC.md "Contact model"):
+// Linear spring-dashpot closed forms (docs/model.md, "Closed forms of the contact law"):
 //   t_c = pi / sqrt(k_n / m_eff - gamma_n^2 / 4),   e_n = exp(-gamma_n t_c / 2).
 inline double contact_time(double k_n, double gamma_n, double m_eff) {
   return kPi / std::sqrt(k_n / m_eff - gamma_n * gamma_n / 4.0);

@@ -7,7 +7,8 @@ For every benchmark present in both runs prints the median of the metric in A an
 B/A (< 1: B is faster for time-like metrics). The metric defaults to ns_per_particle_step
 where a benchmark has it and real time otherwise. Medians come from the JSON aggregates,
 or are computed from the repetitions when the run kept them. Noise on the shared machine is
-±5–40% (PERF_NOTES.md): a ratio inside the two runs' min–max spread is no change.
+±5–40% (docs/performance.md, "The machine"): a ratio inside the two runs' min–max spread is
+no change.
 """
 import argparse
 import math

@@ -6,7 +6,7 @@
 Reads Google Benchmark JSON with aggregates (median, min, max, ... over repetitions, as
 tools/run_bench.sh writes it) or plain repetitions (aggregated here). Tables:
 headline ns per particle-step (BM_StepPhases) by N x threads x initial state against the
-LAMMPS figures of PERF_NOTES.md, the whole-period check (BM_StepPeriod), the cost over the
+recorded LAMMPS figures (docs/performance.md), the whole-period check (BM_StepPeriod), the cost over the
 drive cycle (BM_PhaseProfile), the targets of the speed issue, the leave-out rows, replicas,
 the two passes on their own, neighbour list, history, memory.
 """
@@ -17,7 +17,8 @@ import statistics
 import sys
 from collections import defaultdict
 
-# PERF_NOTES.md, ns per particle-step on the shaken bed (crystal-A, Gamma = 2, dt = t_c/50).
+# Recorded reference figures (docs/performance.md), ns per particle-step on the shaken bed
+# (crystal-A, Gamma = 2, dt = t_c/50).
 LAMMPS = {1: {200: 44, 400: 52, 800: 55, 1600: 64}, 2: {200: 173, 400: 124, 800: 89, 1600: 82}}
 COMPACT = {1: {200: "6.5–9.4", 400: "6.7–8.9", 800: "8.9–13", 1600: "9.8–15"},
            2: {200: "25–32", 400: "14–21", 800: "10–13", 1600: "8.3–12"}}
@@ -232,10 +233,10 @@ def report(context, rows, machine_text):
 
     # Headline.
     w("## ns per particle-step, averaged over the drive cycle (BM_StepPhases)\n")
-    w("Shaken bed of SPEC.md (Lx = 20, Lz = 100, Gamma = 2, omega = 1, paper contacts, "
+    w("The paper's shaken bed, docs/model.md (Lx = 20, Lz = 100, Gamma = 2, omega = 1, paper contacts, "
       "dt = t_c/50). Each repetition: 32 windows of 1/256 period, restarted from states kept at "
       "32 phases evenly spread over one warmed-up period (1/8 of a period's steps, every "
-      "phase weighted equally). LAMMPS and compact-kernel figures: PERF_NOTES.md (crystal-A).\n")
+      "phase weighted equally). LAMMPS and compact-kernel figures: docs/performance.md (crystal-A).\n")
     w("| N | threads | init | ns/particle-step (median) | min–max | CPU ns | × LAMMPS time | LAMMPS | "
       "compact kernel | 2-thread speed-up | contacts/disk | pairs/disk | bytes/disk | reps |")
     w("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")

@@ -2,7 +2,7 @@
 
 Fits
   weighted_line(x, y, sigma)        least squares line with its covariance
-  arrhenius_fit(K_m, p_s, err)      ln p_s = ln p0 - E_b / K_m  (SPEC.md "Arrhenius fit")
+  arrhenius_fit(K_m, p_s, err)      ln p_s = ln p0 - E_b / K_m  (docs/model.md, "Arrhenius fit of p_s")
   two_segment_fit(x, y, sigma)      breakpoint search: two lines fitted separately on either
                                     side of the best split, kept when the BIC prefers them
 Local order (keep in sync with src/observers/local_order.cpp and the [measure] defaults)

@@ -17,7 +17,7 @@ struct Forces {
   std::vector<double> fx, fz, torque;
 };
 
-// Every pair i < j and every wall, straight from SPEC.md, with fresh springs
+// Every pair i < j and every wall, straight from docs/model.md, with fresh springs
 // (xi = 0 before the step, so xi = v_t dt after it) and no lists, cells or threads.
 Forces reference_forces(const Scene& s, const std::vector<DiskSpec>& d, double dt, double time) {
   const LinearSpringDashpot pm = LinearSpringDashpot::from(s.contact);
