@@ -7,7 +7,8 @@
 # Environment: BENCH_REPETITIONS (default 5); VIBRODEM_BENCH_CACHE (default
 # <build>/bench_cache: warmed-up beds kept between runs, "off" to warm up afresh);
 # BENCH_BUILD_DIR=DIR to skip the build and use an existing release build tree.
-# About 5 minutes on 2 busy vCPUs once the cache is filled; the first run adds the warm-up
+# About 2-2.5 minutes on 2 vCPUs once the cache is filled (102-145 s in the runs of
+# docs/performance.md); the first run adds the warm-up
 # (1.5 periods per N and initial state) and the random pours: about 6 minutes more.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
