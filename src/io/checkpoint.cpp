@@ -11,6 +11,8 @@
 #include <filesystem>
 #include <type_traits>
 
+#include "hdf5_support.hpp"
+
 #ifndef VIBRODEM_VERSION
 #define VIBRODEM_VERSION "0.1.0"
 #endif
@@ -98,111 +100,11 @@ bool StateRecord::identical(const StateRecord& o) const {
 
 namespace {
 
-// Owns one HDF5 identifier.
-class Hid {
- public:
-  using Closer = herr_t (*)(hid_t);
-  Hid() = default;
-  Hid(hid_t id, Closer closer) : id_(id), closer_(closer) {}
-  Hid(Hid&& o) noexcept : id_(o.id_), closer_(o.closer_) { o.id_ = -1; }
-  Hid& operator=(Hid&& o) noexcept {
-    if (this != &o) {
-      reset();
-      id_ = o.id_;
-      closer_ = o.closer_;
-      o.id_ = -1;
-    }
-    return *this;
-  }
-  Hid(const Hid&) = delete;
-  Hid& operator=(const Hid&) = delete;
-  ~Hid() { reset(); }
-  void reset() noexcept {
-    if (id_ >= 0 && closer_) closer_(id_);
-    id_ = -1;
-  }
-  hid_t get() const noexcept { return id_; }
+using hdf5::H5Type;
+using hdf5::Hid;
+using hdf5::string_type;
 
- private:
-  hid_t id_ = -1;
-  Closer closer_ = nullptr;
-};
-
-// No HDF5 error stack on stderr while in scope.
-class Silence {
- public:
-  Silence() {
-    if (H5Eget_auto2(H5E_DEFAULT, &func_, &data_) < 0) func_ = nullptr;
-    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
-  }
-  ~Silence() { H5Eset_auto2(H5E_DEFAULT, func_, data_); }
-  Silence(const Silence&) = delete;
-  Silence& operator=(const Silence&) = delete;
-
- private:
-  H5E_auto2_t func_ = nullptr;
-  void* data_ = nullptr;
-};
-
-herr_t innermost(unsigned n, const H5E_error2_t* err, void* client) {
-  if (n == 0 && err && err->desc) *static_cast<std::string*>(client) = err->desc;
-  return 0;
-}
-
-std::string hdf5_detail() {
-  std::string d;
-  H5Ewalk2(H5E_DEFAULT, H5E_WALK_UPWARD, innermost, &d);
-  H5Eclear2(H5E_DEFAULT);
-  return d;
-}
-
-template <class T>
-struct H5Type;
-template <>
-struct H5Type<double> {
-  static hid_t file() { return H5T_IEEE_F64LE; }
-  static hid_t mem() { return H5T_NATIVE_DOUBLE; }
-  static constexpr H5T_class_t kClass = H5T_FLOAT;
-};
-template <>
-struct H5Type<std::int64_t> {
-  static hid_t file() { return H5T_STD_I64LE; }
-  static hid_t mem() { return H5T_NATIVE_INT64; }
-  static constexpr H5T_class_t kClass = H5T_INTEGER;
-};
-template <>
-struct H5Type<std::int32_t> {
-  static hid_t file() { return H5T_STD_I32LE; }
-  static hid_t mem() { return H5T_NATIVE_INT32; }
-  static constexpr H5T_class_t kClass = H5T_INTEGER;
-};
-template <>
-struct H5Type<std::uint32_t> {
-  static hid_t file() { return H5T_STD_U32LE; }
-  static hid_t mem() { return H5T_NATIVE_UINT32; }
-  static constexpr H5T_class_t kClass = H5T_INTEGER;
-};
-template <>
-struct H5Type<std::uint8_t> {
-  static hid_t file() { return H5T_STD_U8LE; }
-  static hid_t mem() { return H5T_NATIVE_UINT8; }
-  static constexpr H5T_class_t kClass = H5T_INTEGER;
-};
-template <>
-struct H5Type<std::uint64_t> {
-  static hid_t file() { return H5T_STD_U64LE; }
-  static hid_t mem() { return H5T_NATIVE_UINT64; }
-  static constexpr H5T_class_t kClass = H5T_INTEGER;
-};
-
-Hid string_type() {
-  hid_t t = H5Tcopy(H5T_C_S1);
-  if (t >= 0) {
-    H5Tset_size(t, H5T_VARIABLE);
-    H5Tset_cset(t, H5T_CSET_UTF8);
-  }
-  return Hid(t, H5Tclose);
-}
+std::string hdf5_detail() { return hdf5::error_detail(hdf5::Detail::kDescription); }
 
 // ---------------------------------------------------------------------------------------
 class Writer {
@@ -524,7 +426,7 @@ void for_each_column(P& p, F&& f) {
 }  // namespace
 
 void write_checkpoint(const std::string& path, const Checkpoint& c, std::int64_t version) {
-  Silence silence;
+  hdf5::ErrorSilencer silence;
   const std::string tmp = path + ".tmp";
   {
     Writer w(tmp);
@@ -599,7 +501,7 @@ void write_checkpoint(const std::string& path, const Checkpoint& c, std::int64_t
 }
 
 Checkpoint read_checkpoint(const std::string& path) {
-  Silence silence;
+  hdf5::ErrorSilencer silence;
   Reader r(path);
   r.open();
   const hid_t root = r.root();

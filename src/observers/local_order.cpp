@@ -3,7 +3,6 @@
 
 #include <cmath>
 
-#include "vibrodem/io/h5md_writer.hpp"
 
 namespace vibrodem {
 
@@ -78,11 +77,11 @@ void OrderObserver::sample(const Snapshot& s, int, std::int64_t) {
   pending_time_ = s.time;
 }
 
-void OrderObserver::write_series(H5mdWriter& w) {
+void OrderObserver::take_rows(std::vector<ObservableSample>& out) {
   if (pending_) {
-    w.write_observable(name_hex_, pending_step_, pending_time_, order_.hexagonal_fraction);
-    w.write_observable(name_square_, pending_step_, pending_time_, order_.square_fraction);
-    w.write_observable(name_disordered_, pending_step_, pending_time_, order_.disordered_fraction);
+    out.push_back({name_hex_, pending_step_, pending_time_, order_.hexagonal_fraction});
+    out.push_back({name_square_, pending_step_, pending_time_, order_.square_fraction});
+    out.push_back({name_disordered_, pending_step_, pending_time_, order_.disordered_fraction});
   }
   pending_ = false;
 }

@@ -5,8 +5,6 @@
 #include <cmath>
 #include <nlohmann/json.hpp>
 
-#include "vibrodem/io/h5md_writer.hpp"
-
 namespace vibrodem {
 
 ObserverSet::ObserverSet(const Scene& scene, double dt, std::int64_t total_steps) {
@@ -54,48 +52,47 @@ void ObserverSet::sample(const Snapshot& s, int phase, std::int64_t cycle) {
   }
 }
 
-void ObserverSet::write_series(H5mdWriter* w) {
-  if (w == nullptr) {
-    // Nothing to stream to: the pending values are simply superseded by the next sample.
-    return;
-  }
-  if (tracers_) tracers_->write_series(*w);
-  if (temperature_) temperature_->write_series(*w);
-  if (slip_) slip_->write_series(*w);
-  if (order_) order_->write_series(*w);
+ObservableRows ObserverSet::take_rows() {
+  ObservableRows rows;
+  if (tracers_) tracers_->take_rows(rows.samples);
+  if (temperature_) temperature_->take_rows(rows.samples);
+  if (slip_) slip_->take_rows(rows.samples);
+  if (order_) order_->take_rows(rows.samples);
+  return rows;
 }
 
-void ObserverSet::finish(H5mdWriter* w) {
-  if (w == nullptr || !active_) return;
-  write_series(w);
+ObservableRows ObserverSet::finish_rows() {
+  if (!active_) return {};
+  ObservableRows rows = take_rows();
+  const auto put = [&rows](const char* name, double value) { rows.summary.push_back({name, value}); };
   if (tracers_) {
     if (tracers_->has_bouncing())
-      w->write_observable_vector("tracers/profile", last_step_, last_time_, tracers_->profile());
+      rows.vectors.push_back({"tracers/profile", last_step_, last_time_, tracers_->profile()});
     if (tracers_->has_convection()) {
-      w->write_summary_value("s_c", tracers_->s_c());
-      w->write_summary_value("convecting", tracers_->convecting() ? 1.0 : 0.0);
+      put("s_c", tracers_->s_c());
+      put("convecting", tracers_->convecting() ? 1.0 : 0.0);
     }
     if (tracers_->has_bouncing()) {
-      w->write_summary_value("s_b", tracers_->s_b());
-      w->write_summary_value("bouncing", tracers_->bouncing() ? 1.0 : 0.0);
+      put("s_b", tracers_->s_b());
+      put("bouncing", tracers_->bouncing() ? 1.0 : 0.0);
     }
   }
   if (temperature_ && temperature_->samples() > 0) {
-    w->write_summary_value("T_g", temperature_->t_g());
-    w->write_summary_value("T_g_star", temperature_->t_g_star());
+    put("T_g", temperature_->t_g());
+    put("T_g_star", temperature_->t_g_star());
   }
   if (slip_ && slip_->periods() > 0) {
-    w->write_summary_value("p_s", slip_->p_s());
-    w->write_summary_value("p_s_stderr", slip_->p_s_stderr());
-    w->write_summary_value("slip_periods", static_cast<double>(slip_->periods()));
-    w->write_summary_value("bulk_disks", slip_->mean_bulk());
+    put("p_s", slip_->p_s());
+    put("p_s_stderr", slip_->p_s_stderr());
+    put("slip_periods", static_cast<double>(slip_->periods()));
+    put("bulk_disks", slip_->mean_bulk());
   }
   if (order_ && order_->samples() > 0) {
-    w->write_summary_value("hexagonal_fraction", order_->hexagonal_fraction());
-    w->write_summary_value("square_fraction", order_->square_fraction());
-    w->write_summary_value("disordered_fraction", order_->disordered_fraction());
+    put("hexagonal_fraction", order_->hexagonal_fraction());
+    put("square_fraction", order_->square_fraction());
+    put("disordered_fraction", order_->disordered_fraction());
   }
-  w->flush();
+  return rows;
 }
 
 void ObserverSet::summary(nlohmann::ordered_json& j) const {

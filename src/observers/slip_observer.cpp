@@ -4,7 +4,6 @@
 #include <algorithm>
 #include <cmath>
 
-#include "vibrodem/io/h5md_writer.hpp"
 
 namespace vibrodem {
 
@@ -66,11 +65,11 @@ void SlipObserver::sample(const Snapshot& s, int phase, std::int64_t cycle) {
   take_reference(s, cycle);
 }
 
-void SlipObserver::write_series(H5mdWriter& w) {
+void SlipObserver::take_rows(std::vector<ObservableSample>& out) {
   if (pending_) {
-    w.write_observable(name_p_, pending_step_, pending_time_, series_.back());
-    w.write_observable(name_slipped_, pending_step_, pending_time_, static_cast<double>(last_slipped_count_));
-    w.write_observable(name_bulk_, pending_step_, pending_time_, static_cast<double>(last_bulk_));
+    out.push_back({name_p_, pending_step_, pending_time_, series_.back()});
+    out.push_back({name_slipped_, pending_step_, pending_time_, static_cast<double>(last_slipped_count_)});
+    out.push_back({name_bulk_, pending_step_, pending_time_, static_cast<double>(last_bulk_)});
   }
   pending_ = false;
 }

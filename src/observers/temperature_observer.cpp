@@ -1,7 +1,6 @@
 // TemperatureObserver: kinetic energy of the velocity fluctuations per disk (include/vibrodem/observers/temperature_observer.hpp).
 #include "vibrodem/observers/temperature_observer.hpp"
 
-#include "vibrodem/io/h5md_writer.hpp"
 #include "vibrodem/observers/neighbor_search.hpp"
 
 namespace vibrodem {
@@ -44,8 +43,8 @@ void TemperatureObserver::sample(const Snapshot& s, int, std::int64_t) {
   pending_value_ = t / scale_;
 }
 
-void TemperatureObserver::write_series(H5mdWriter& w) {
-  if (pending_) w.write_observable(name_, pending_step_, pending_time_, pending_value_);
+void TemperatureObserver::take_rows(std::vector<ObservableSample>& out) {
+  if (pending_) out.push_back({name_, pending_step_, pending_time_, pending_value_});
   pending_ = false;
 }
 

@@ -4,7 +4,6 @@
 #include <algorithm>
 #include <cmath>
 
-#include "vibrodem/io/h5md_writer.hpp"
 #include "vibrodem/observers/neighbor_search.hpp"
 #include "vibrodem/particles.hpp"
 
@@ -64,9 +63,9 @@ void TracerObserver::sample(const Snapshot& s, int phase, std::int64_t cycle) {
   pending_height_value_ = lift;
 }
 
-void TracerObserver::write_series(H5mdWriter& w) {
-  if (pending_variance_) w.write_observable(name_variance_, pending_step_, pending_time_, pending_variance_value_);
-  if (pending_height_) w.write_observable(name_height_, pending_step_, pending_time_, pending_height_value_);
+void TracerObserver::take_rows(std::vector<ObservableSample>& out) {
+  if (pending_variance_) out.push_back({name_variance_, pending_step_, pending_time_, pending_variance_value_});
+  if (pending_height_) out.push_back({name_height_, pending_step_, pending_time_, pending_height_value_});
   pending_variance_ = pending_height_ = false;
 }
 

@@ -8,6 +8,7 @@
 #include <utility>
 #include <vector>
 
+#include "vibrodem/observers/observable_rows.hpp"
 #include "vibrodem/scene.hpp"
 #include "vibrodem/snapshot.hpp"
 
@@ -78,6 +79,10 @@ class H5mdWriter {
 
   // A final scalar: /observables/summary/NAME, a scalar double dataset (rewritten if repeated).
   void write_summary_value(const std::string& name, double value);
+
+  // What the observers produced (ObserverSet::take_rows, finish_rows): every sample, then every
+  // vector sample, then every summary value, as by the three calls above.
+  void write_observables(const ObservableRows& rows);
 
   // Writes buffered observable samples and flushes the file.
   void flush();

@@ -6,11 +6,11 @@
 #include <vector>
 
 #include "vibrodem/observers/neighbor_search.hpp"
+#include "vibrodem/observers/observable_rows.hpp"
 #include "vibrodem/snapshot.hpp"
 
 namespace vibrodem {
 
-class H5mdWriter;
 struct StateRecord;  // io/checkpoint.hpp
 
 enum class OrderClass : std::uint8_t { kDisordered = 0, kHexagonal = 1, kSquare = 2 };
@@ -42,7 +42,7 @@ class OrderObserver {
 
   void sample(const Snapshot& s, int phase, std::int64_t cycle);
   // order/{hexagonal,square,disordered}_fraction of the samples since the last call.
-  void write_series(H5mdWriter& w);
+  void take_rows(std::vector<ObservableSample>& out);
 
   std::int64_t samples() const noexcept { return count_; }
   double hexagonal_fraction() const noexcept { return mean(hex_sum_); }

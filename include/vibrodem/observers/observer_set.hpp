@@ -7,6 +7,7 @@
 #include <optional>
 
 #include "vibrodem/observers/local_order.hpp"
+#include "vibrodem/observers/observable_rows.hpp"
 #include "vibrodem/observers/phase_schedule.hpp"
 #include "vibrodem/observers/slip_observer.hpp"
 #include "vibrodem/observers/temperature_observer.hpp"
@@ -16,7 +17,6 @@
 
 namespace vibrodem {
 
-class H5mdWriter;
 struct StateRecord;  // io/checkpoint.hpp
 
 // Use from a time loop:
@@ -24,9 +24,9 @@ struct StateRecord;  // io/checkpoint.hpp
 //   while (obs.active() && obs.next_sample_step() <= step) {   // after every advance
 //     sim.fill_snapshot(snap);
 //     obs.sample(snap, obs.next_phase(), obs.next_cycle());
-//     obs.write_series(writer);                              // may be nullptr
+//     writer.write_observables(obs.take_rows());           // or drop them
 //   }
-//   ... obs.finish(writer); obs.summary(json);
+//   ... writer.write_observables(obs.finish_rows()); obs.summary(json);
 // With every measurement off, active() is false and next_sample_step() is the
 // largest int64: the loop never stops for the observers.
 class ObserverSet {
@@ -48,10 +48,12 @@ class ObserverSet {
   // Feeds every enabled observer; afterwards the schedule points at the sample
   // after (phase, cycle). Snapshots must come in schedule order.
   void sample(const Snapshot& s, int phase, std::int64_t cycle);
-  // Streams what the last samples produced to w (nullptr: drops it).
-  void write_series(H5mdWriter* w);
-  // At the end of the run: the bouncing profile s(k) and the summary scalars into w.
-  void finish(H5mdWriter* w);
+  // The series values of the samples taken since the last call (H5mdWriter::write_observables
+  // stores them); a caller without an output need not call it.
+  ObservableRows take_rows();
+  // At the end of the run: what take_rows() still holds, the bouncing profile s(k) and the
+  // summary scalars (nothing when !active()).
+  ObservableRows finish_rows();
   // j["observables"] = { s_c, s_b, convecting, bouncing, T_g_star, p_s, p_s_stderr,
   // slip_periods, hexagonal_fraction, ... }; values of measurements that are off or
   // have no sample yet are null.

@@ -6,11 +6,11 @@
 #include <vector>
 
 #include "vibrodem/observers/neighbor_search.hpp"
+#include "vibrodem/observers/observable_rows.hpp"
 #include "vibrodem/snapshot.hpp"
 
 namespace vibrodem {
 
-class H5mdWriter;
 struct StateRecord;  // io/checkpoint.hpp
 
 struct SlipParams {
@@ -33,7 +33,7 @@ class SlipObserver {
 
   void sample(const Snapshot& s, int phase, std::int64_t cycle);
   // slip/p_s, slip/slipped, slip/bulk_disks of the periods completed since the last call.
-  void write_series(H5mdWriter& w);
+  void take_rows(std::vector<ObservableSample>& out);
 
   std::int64_t periods() const noexcept { return static_cast<std::int64_t>(series_.size()); }
   double p_s() const noexcept;         // mean over periods

@@ -3,12 +3,13 @@
 
 #include <cstdint>
 #include <string>
+#include <vector>
 
+#include "vibrodem/observers/observable_rows.hpp"
 #include "vibrodem/snapshot.hpp"
 
 namespace vibrodem {
 
-class H5mdWriter;
 struct StateRecord;  // io/checkpoint.hpp
 
 // T_g = (1/N) sum_i (1/2) m_i |v_i - v_cm|^2 with the mass-weighted centre-of-mass
@@ -22,7 +23,7 @@ class TemperatureObserver {
 
   void sample(const Snapshot& s, int phase, std::int64_t cycle);
   // temperature/T_g_star of the samples since the last call.
-  void write_series(H5mdWriter& w);
+  void take_rows(std::vector<ObservableSample>& out);
 
   std::int64_t samples() const noexcept { return count_; }
   double reference_gravity() const noexcept { return g_; }

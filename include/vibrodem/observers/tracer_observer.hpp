@@ -5,11 +5,11 @@
 #include <string>
 #include <vector>
 
+#include "vibrodem/observers/observable_rows.hpp"
 #include "vibrodem/snapshot.hpp"
 
 namespace vibrodem {
 
-class H5mdWriter;
 struct StateRecord;  // io/checkpoint.hpp
 
 // Tracers are the disks flagged kTracer in the first snapshot sampled (chosen at init).
@@ -24,9 +24,9 @@ class TracerObserver {
   explicit TracerObserver(int phases_per_period);
 
   void sample(const Snapshot& s, int phase, std::int64_t cycle);
-  // Writes the samples taken since the last call: tracers/variance (s_j^2, phase 0)
+  // Appends the samples taken since the last call: tracers/variance (s_j^2, phase 0)
   // and tracers/height_above_plate (h_j(k), every sample).
-  void write_series(H5mdWriter& w);
+  void take_rows(std::vector<ObservableSample>& out);
 
   std::size_t tracer_count() const noexcept { return tracers_.size(); }
   std::int64_t variance_cycles() const noexcept { return variance_count_; }
