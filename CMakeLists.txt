@@ -36,10 +36,12 @@ if(VIBRODEM_SANITIZE)
   target_link_options(vibrodem_flags INTERFACE -fsanitize=address,undefined)
 endif()
 
+# The core: engine, scene, observers and IO; no command line, signal or process code.
 file(GLOB VIBRODEM_CORE_SOURCES CONFIGURE_DEPENDS
   ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/io/*.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/src/observers/*.cpp)
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/observers/*.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/scene/*.cpp)
 add_library(vibrodem_core ${VIBRODEM_CORE_SOURCES})
 add_library(vibrodem::core ALIAS vibrodem_core)
 target_include_directories(vibrodem_core PUBLIC
@@ -52,9 +54,18 @@ target_link_libraries(vibrodem_core
 target_compile_definitions(vibrodem_core PRIVATE ${HDF5_C_DEFINITIONS}
   VIBRODEM_VERSION="${PROJECT_VERSION}")
 
+# The driver: the run loop (progress, signals, checkpoints, summary) and sweeps (child
+# processes). Used by the command line, the tests and the benchmarks; not installed.
+file(GLOB VIBRODEM_DRIVER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/driver/*.cpp)
+add_library(vibrodem_driver STATIC ${VIBRODEM_DRIVER_SOURCES})
+add_library(vibrodem::driver ALIAS vibrodem_driver)
+target_link_libraries(vibrodem_driver
+  PUBLIC vibrodem::core nlohmann_json::nlohmann_json
+  PRIVATE tomlplusplus::tomlplusplus vibrodem_flags)
+
 file(GLOB VIBRODEM_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/cli/*.cpp)
 add_executable(vibrodem ${VIBRODEM_CLI_SOURCES})
-target_link_libraries(vibrodem PRIVATE vibrodem::core CLI11::CLI11 nlohmann_json::nlohmann_json vibrodem_flags)
+target_link_libraries(vibrodem PRIVATE vibrodem::driver CLI11::CLI11 nlohmann_json::nlohmann_json vibrodem_flags)
 target_compile_definitions(vibrodem PRIVATE VIBRODEM_VERSION="${PROJECT_VERSION}")
 if(VIBRODEM_MPI)
   # Only the command line talks MPI (src/cli/mpi_sweep.cpp); the core stays MPI-free.
@@ -78,7 +89,9 @@ install(TARGETS vibrodem_core vibrodem EXPORT vibrodemTargets
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(TARGETS vibrodem_flags EXPORT vibrodemTargets)
-install(DIRECTORY include/vibrodem DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+# The core's headers; the driver's (include/vibrodem/driver/) go with the unexported driver.
+install(DIRECTORY include/vibrodem DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
+  PATTERN driver EXCLUDE)
 install(EXPORT vibrodemTargets NAMESPACE vibrodem:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/vibrodem)
 configure_package_config_file(cmake/vibrodemConfig.cmake.in
   ${CMAKE_CURRENT_BINARY_DIR}/vibrodemConfig.cmake

@@ -2,7 +2,7 @@ find_package(benchmark REQUIRED)
 file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bm_*.cpp)
 if(sources)
   add_executable(vibrodem_bench ${sources})
-  target_link_libraries(vibrodem_bench PRIVATE vibrodem::core vibrodem_flags benchmark::benchmark benchmark::benchmark_main)
+  target_link_libraries(vibrodem_bench PRIVATE vibrodem::driver vibrodem_flags benchmark::benchmark benchmark::benchmark_main)
   target_compile_definitions(vibrodem_bench PRIVATE VIBRODEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   if(VIBRODEM_BUILD_TESTS)
     # Smoke run: the smallest headline row (warm-up of 200 disks over 1.5 periods, then 1/8 period).

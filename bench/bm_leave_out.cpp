@@ -12,7 +12,7 @@
 #include <benchmark/benchmark.h>
 
 #include "beds.hpp"
-#include "vibrodem/run.hpp"
+#include "vibrodem/driver/run.hpp"
 
 namespace vibrodem::bench {
 namespace {

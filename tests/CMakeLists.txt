@@ -6,7 +6,7 @@ foreach(label unit physics regression stability)
   file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${label}/*.cpp)
   if(sources)
     add_executable(test_${label} ${sources})
-    target_link_libraries(test_${label} PRIVATE vibrodem::core vibrodem_flags GTest::gtest_main)
+    target_link_libraries(test_${label} PRIVATE vibrodem::driver vibrodem_flags GTest::gtest_main)
     target_include_directories(test_${label} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
     target_compile_definitions(test_${label} PRIVATE
       VIBRODEM_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data"

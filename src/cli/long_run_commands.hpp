@@ -4,7 +4,7 @@
 #include <CLI/CLI.hpp>
 #include <string>
 
-#include "vibrodem/run.hpp"
+#include "vibrodem/driver/run.hpp"
 
 namespace vibrodem::cli {
 

@@ -8,7 +8,7 @@
 
 #include "long_run_commands.hpp"
 #include "sweep_commands.hpp"
-#include "vibrodem/run.hpp"
+#include "vibrodem/driver/run.hpp"
 #include "vibrodem/scene.hpp"
 #include "vibrodem/simulation.hpp"
 

@@ -31,8 +31,9 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "vibrodem/run.hpp"
-#include "vibrodem/sweep.hpp"
+#include "vibrodem/driver/progress.hpp"
+#include "vibrodem/driver/run.hpp"
+#include "vibrodem/driver/sweep.hpp"
 #endif
 
 namespace vibrodem::cli {

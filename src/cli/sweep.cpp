@@ -6,7 +6,7 @@
 #include <vector>
 
 #include "sweep_commands.hpp"
-#include "vibrodem/sweep.hpp"
+#include "vibrodem/driver/sweep.hpp"
 
 namespace vibrodem::cli {
 

@@ -13,7 +13,7 @@
 #include <vector>
 
 #include "test_support.hpp"
-#include "vibrodem/run.hpp"
+#include "vibrodem/driver/run.hpp"
 #include "vibrodem/safety.hpp"
 #include "vibrodem/simulation.hpp"
 

@@ -21,7 +21,7 @@
 #include "vibrodem/observers/temperature_observer.hpp"
 #include "vibrodem/observers/tracer_observer.hpp"
 #include "vibrodem/particles.hpp"
-#include "vibrodem/run.hpp"
+#include "vibrodem/driver/run.hpp"
 #include "vibrodem/scene.hpp"
 
 namespace vibrodem {

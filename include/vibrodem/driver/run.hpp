@@ -1,4 +1,5 @@
-// Run driver: advances a Simulation over a scene's duration, writing frames, progress and a summary.
+// Run driver: advances a Simulation over a scene's duration, writing frames, observables,
+// checkpoints, progress and a summary (the vibrodem_driver library, not part of the core).
 #pragma once
 
 #include <cstdint>
@@ -50,21 +51,5 @@ RunResult run_scene(const Scene& scene, const RunOptions& options);
 // back to the checkpoint); otherwise a new file starting at the resume step. Throws
 // CheckpointError for an unusable checkpoint, std::runtime_error for an unusable output.
 RunResult resume_run(const std::string& checkpoint, const RunOptions& options);
-
-// Progress line on stderr: a bar with rate and ETA on a terminal, sparse plain lines otherwise.
-class Progress {
- public:
-  Progress(std::int64_t total, bool quiet);
-  void update(std::int64_t done);
-  void finish(std::int64_t done);
-
- private:
-  std::int64_t total_;
-  bool quiet_, tty_;
-  double start_, last_;
-  int last_decile_ = -1;
-};
-
-double wall_clock() noexcept;
 
 }  // namespace vibrodem
