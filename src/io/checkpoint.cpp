@@ -423,108 +423,52 @@ void for_each_column(P& p, F&& f) {
   f("wall_xi_3", p.wall_xi[3]);
 }
 
-}  // namespace
-
-void write_checkpoint(const std::string& path, const Checkpoint& c, std::int64_t version) {
-  hdf5::ErrorSilencer silence;
-  const std::string tmp = path + ".tmp";
+// /engine: scalars, particle columns, springs and the integrator's record.
+void write_engine(const Writer& w, hid_t root, const EngineState& e) {
+  Hid engine = w.group(root, "engine");
+  const hid_t eg = engine.get();
+  // Scalars in one checksummed dataset (an attribute has no checksum of its own).
+  w.column(eg, "scalars", std::vector<std::int64_t>{
+                              e.step, e.rebuilds, e.rebuilds_since_resort, e.parity,
+                              static_cast<std::int64_t>(e.tick), e.threads,
+                              static_cast<std::int64_t>(e.particles.size()),
+                              static_cast<std::int64_t>(e.pair_count),
+                              static_cast<std::int64_t>(e.pair_checksum), bits_of(e.dt)});
   {
-    Writer w(tmp);
-    try {
-      w.create();
-      const hid_t root = w.root();
-      w.attr<std::int64_t>(root, "vibrodem_checkpoint_version", version);
-      w.attr_string(root, "format", "vibrodem checkpoint");
-      w.attr_string(root, "created_by", VIBRODEM_VERSION);
-
-      Hid scene = w.group(root, "scene");
-      w.strings(scene.get(), "text", {c.scene_text});
-      w.strings(scene.get(), "source", {c.scene_source});
-      w.strings(scene.get(), "overrides", c.overrides);
-
-      const EngineState& e = c.engine;
-      Hid engine = w.group(root, "engine");
-      const hid_t eg = engine.get();
-      // Scalars in one checksummed dataset (an attribute has no checksum of its own).
-      w.column(eg, "scalars", std::vector<std::int64_t>{
-                                  e.step, e.rebuilds, e.rebuilds_since_resort, e.parity,
-                                  static_cast<std::int64_t>(e.tick), e.threads,
-                                  static_cast<std::int64_t>(e.particles.size()),
-                                  static_cast<std::int64_t>(e.pair_count),
-                                  static_cast<std::int64_t>(e.pair_checksum), bits_of(e.dt)});
-      {
-        Hid particles = w.group(eg, "particles");
-        for_each_column(e.particles, [&](const char* name, const std::vector<double>& v) {
-          w.column(particles.get(), name, v);
-        });
-        w.column(particles.get(), "id", e.particles.id);
-        w.column(particles.get(), "flags", e.particles.flags);
-      }
-      w.column(eg, "xi_0", e.xi[0]);
-      w.column(eg, "xi_1", e.xi[1]);
-      w.column(eg, "stamp_0", e.stamp[0]);
-      w.column(eg, "stamp_1", e.stamp[1]);
-      w.record(eg, "integrator", e.integrator);
-
-      w.record(root, "observers", c.observers);
-
-      const RunCounters& r = c.run;
-      Hid run = w.group(root, "run");
-      w.column(run.get(), "counters", std::vector<std::int64_t>{
-                                          r.total_steps, r.frames_written, r.next_frame_step,
-                                          r.last_frame_step, r.segments, bits_of(r.wall_seconds)});
-      w.strings(run.get(), "output", {r.output});
-      std::vector<std::string> names;
-      std::vector<std::int64_t> rows;
-      for (const auto& s : r.observable_rows) {
-        names.push_back(s.name);
-        rows.push_back(s.rows);
-      }
-      w.strings(run.get(), "series_names", names);
-      w.column(run.get(), "series_rows", rows);
-      run.reset();
-      engine.reset();
-      scene.reset();
-      w.close();
-    } catch (...) {
-      std::error_code ec;
-      fs::remove(tmp, ec);
-      throw;
-    }
+    Hid particles = w.group(eg, "particles");
+    for_each_column(e.particles, [&](const char* name, const std::vector<double>& v) {
+      w.column(particles.get(), name, v);
+    });
+    w.column(particles.get(), "id", e.particles.id);
+    w.column(particles.get(), "flags", e.particles.flags);
   }
-  fsync_path(tmp, false, tmp);
-  std::error_code ec;
-  fs::rename(tmp, path, ec);
-  if (ec) throw CheckpointError(path + ": cannot rename " + tmp + " over it: " + ec.message());
-  const fs::path dir = fs::absolute(fs::path(path)).parent_path();
-  fsync_path(dir.string(), true, dir.string());
+  w.column(eg, "xi_0", e.xi[0]);
+  w.column(eg, "xi_1", e.xi[1]);
+  w.column(eg, "stamp_0", e.stamp[0]);
+  w.column(eg, "stamp_1", e.stamp[1]);
+  w.record(eg, "integrator", e.integrator);
 }
 
-Checkpoint read_checkpoint(const std::string& path) {
-  hdf5::ErrorSilencer silence;
-  Reader r(path);
-  r.open();
-  const hid_t root = r.root();
-  {
-    const htri_t e = H5Aexists(root, "vibrodem_checkpoint_version");
-    H5Eclear2(H5E_DEFAULT);
-    if (e <= 0)
-      r.fail("no /vibrodem_checkpoint_version attribute: a foreign HDF5 file (an H5MD trajectory?), "
-             "not written by vibrodem's checkpoint writer");
+// /run: the driver's counters and the rows of every observable series.
+void write_run(const Writer& w, hid_t root, const RunCounters& r) {
+  Hid run = w.group(root, "run");
+  w.column(run.get(), "counters", std::vector<std::int64_t>{
+                                      r.total_steps, r.frames_written, r.next_frame_step,
+                                      r.last_frame_step, r.segments, bits_of(r.wall_seconds)});
+  w.strings(run.get(), "output", {r.output});
+  std::vector<std::string> names;
+  std::vector<std::int64_t> rows;
+  for (const auto& s : r.observable_rows) {
+    names.push_back(s.name);
+    rows.push_back(s.rows);
   }
-  const auto version = r.attr<std::int64_t>(root, "vibrodem_checkpoint_version", "");
-  if (version != kCheckpointVersion)
-    r.fail("format version " + std::to_string(version) + "; this vibrodem (" VIBRODEM_VERSION
-           ") reads version " + std::to_string(kCheckpointVersion));
-  Checkpoint c;
-  
+  w.strings(run.get(), "series_names", names);
+  w.column(run.get(), "series_rows", rows);
+}
 
-  Hid scene = r.group(root, "scene", "/scene");
-  c.scene_text = r.text(scene.get(), "text", "/scene");
-  c.scene_source = r.text(scene.get(), "source", "/scene");
-  c.overrides = r.strings(scene.get(), "overrides", "/scene");
-
-  EngineState& e = c.engine;
+// /engine, checked: sizes against the stored counts, ids a permutation of the disks.
+EngineState read_engine(const Reader& r, hid_t root) {
+  EngineState e;
   Hid engine = r.group(root, "engine", "/engine");
   const hid_t eg = engine.get();
   const auto scalars = r.column<std::int64_t>(eg, "scalars", "/engine", 10);
@@ -563,10 +507,12 @@ Checkpoint read_checkpoint(const std::string& path) {
       r.fail("dataset /engine/particles/id is not a permutation of 0.." + std::to_string(disks - 1));
     seen[static_cast<std::size_t>(id)] = 1;
   }
+  return e;
+}
 
-  c.observers = r.record(root, "observers", "");
-
-  RunCounters& rc = c.run;
+// /run, checked.
+RunCounters read_run(const Reader& r, hid_t root) {
+  RunCounters rc;
   Hid run = r.group(root, "run", "/run");
   const auto counters = r.column<std::int64_t>(run.get(), "counters", "/run", 6);
   rc.total_steps = counters[0];
@@ -581,6 +527,74 @@ Checkpoint read_checkpoint(const std::string& path) {
                                            static_cast<long long>(names.size()));
   for (std::size_t i = 0; i < names.size(); ++i) rc.observable_rows.push_back({names[i], rows[i]});
   if (rc.frames_written < 0) r.fail("attribute /run/frames_written is negative");
+  return rc;
+}
+
+}  // namespace
+
+void write_checkpoint(const std::string& path, const Checkpoint& c, std::int64_t version) {
+  hdf5::ErrorSilencer silence;
+  const std::string tmp = path + ".tmp";
+  {
+    Writer w(tmp);
+    try {
+      w.create();
+      const hid_t root = w.root();
+      w.attr<std::int64_t>(root, "vibrodem_checkpoint_version", version);
+      w.attr_string(root, "format", "vibrodem checkpoint");
+      w.attr_string(root, "created_by", VIBRODEM_VERSION);
+
+      Hid scene = w.group(root, "scene");
+      w.strings(scene.get(), "text", {c.scene_text});
+      w.strings(scene.get(), "source", {c.scene_source});
+      w.strings(scene.get(), "overrides", c.overrides);
+
+      write_engine(w, root, c.engine);
+      w.record(root, "observers", c.observers);
+
+      write_run(w, root, c.run);
+      scene.reset();
+      w.close();
+    } catch (...) {
+      std::error_code ec;
+      fs::remove(tmp, ec);
+      throw;
+    }
+  }
+  fsync_path(tmp, false, tmp);
+  std::error_code ec;
+  fs::rename(tmp, path, ec);
+  if (ec) throw CheckpointError(path + ": cannot rename " + tmp + " over it: " + ec.message());
+  const fs::path dir = fs::absolute(fs::path(path)).parent_path();
+  fsync_path(dir.string(), true, dir.string());
+}
+
+Checkpoint read_checkpoint(const std::string& path) {
+  hdf5::ErrorSilencer silence;
+  Reader r(path);
+  r.open();
+  const hid_t root = r.root();
+  {
+    const htri_t e = H5Aexists(root, "vibrodem_checkpoint_version");
+    H5Eclear2(H5E_DEFAULT);
+    if (e <= 0)
+      r.fail("no /vibrodem_checkpoint_version attribute: a foreign HDF5 file (an H5MD trajectory?), "
+             "not written by vibrodem's checkpoint writer");
+  }
+  const auto version = r.attr<std::int64_t>(root, "vibrodem_checkpoint_version", "");
+  if (version != kCheckpointVersion)
+    r.fail("format version " + std::to_string(version) + "; this vibrodem (" VIBRODEM_VERSION
+           ") reads version " + std::to_string(kCheckpointVersion));
+  Checkpoint c;
+  Hid scene = r.group(root, "scene", "/scene");
+  c.scene_text = r.text(scene.get(), "text", "/scene");
+  c.scene_source = r.text(scene.get(), "source", "/scene");
+  c.overrides = r.strings(scene.get(), "overrides", "/scene");
+
+  c.engine = read_engine(r, root);
+  c.observers = r.record(root, "observers", "");
+
+  c.run = read_run(r, root);
   return c;
 }
 
