@@ -16,7 +16,7 @@ class SceneError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-// Linear spring-dashpot with Coulomb-capped tangential spring (SPEC.md "Contact model").
+// Linear spring-dashpot with Coulomb-capped tangential spring (docs/model.md, contact model).
 struct ContactParams {
   double k_n = 1e6;      // normal stiffness [m g / sigma]
   double k_t = 1e4;      // tangential stiffness [m g / sigma]

@@ -7,6 +7,7 @@
 #include <set>
 #include <toml++/toml.h>
 
+#include "../toml_support.hpp"
 #include "sweep_files.hpp"
 #include "vibrodem/scene_names.hpp"
 
@@ -261,14 +262,7 @@ nlohmann::ordered_json sweep_point_record(const Sweep& sweep, const SweepPoint& 
 }
 
 Sweep load_sweep(const std::string& path, const std::string& output_override) {
-  toml::table root;
-  try {
-    root = toml::parse_file(path);
-  } catch (const toml::parse_error& e) {
-    const auto& at = e.source().begin;
-    throw SweepError(path + ":" + std::to_string(at.line) + ":" + std::to_string(at.column) +
-                     ": TOML syntax error: " + std::string(e.description()));
-  }
+  const toml::table root = parse_toml<SweepError>(path, [&] { return toml::parse_file(path); });
   Sweep sweep;
   sweep.source = path;
   read_sweep_keys(root, path, output_override, sweep);

@@ -15,7 +15,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// The observables the run's summary carries (SPEC.md "Measurements"); listed first in the
+// The observables the run's summary carries (docs/model.md, measurements); listed first in the
 // table, in this order, even when no point has them (empty columns).
 const char* const kObservables[] = {"s_c",    "s_b",          "convecting",   "bouncing",
                                     "T_g_star", "p_s",        "p_s_stderr",   "slip_periods",

@@ -5,6 +5,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "../toml_support.hpp"
 #include "scene_internal.hpp"
 
 namespace vibrodem {
@@ -13,14 +14,7 @@ using scene_detail::Locator;
 
 Scene parse_scene(const std::string& text, const std::string& source,
                   const std::vector<std::string>& overrides) {
-  toml::table root;
-  try {
-    root = toml::parse(text, source);
-  } catch (const toml::parse_error& e) {
-    const auto& at = e.source().begin;
-    throw SceneError(source + ":" + std::to_string(at.line) + ":" + std::to_string(at.column) +
-                     ": TOML syntax error: " + std::string(e.description()));
-  }
+  toml::table root = parse_toml<SceneError>(source, [&] { return toml::parse(text, source); });
   Scene scene;
   scene.source = source;
   scene.text = text;

@@ -13,7 +13,7 @@ namespace vibrodem {
 struct StateRecord;  // io/checkpoint.hpp
 
 // T_g = (1/N) sum_i (1/2) m_i |v_i - v_cm|^2 with the mass-weighted centre-of-mass
-// velocity v_cm = sum_i m_i v_i / sum_i m_i (SPEC.md: (m/N) <sum_i 1/2 |v_i - v_cm|^2>,
+// velocity v_cm = sum_i m_i v_i / sum_i m_i (docs/model.md: (m/N) <sum_i 1/2 |v_i - v_cm|^2>,
 // which it equals for equal masses); translational only. The time average runs over
 // every phase sample. T_g* = <T_g> / (m g sigma) with m the mean disk mass and sigma
 // the mean diameter; with gravity 0, g = 1 is used (reference_gravity() says which).

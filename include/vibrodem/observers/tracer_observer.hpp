@@ -13,7 +13,7 @@ namespace vibrodem {
 struct StateRecord;  // io/checkpoint.hpp
 
 // Tracers are the disks flagged kTracer in the first snapshot sampled (chosen at init).
-//   Convection (SPEC.md): at phase 0 of each cycle j, s_j^2 = (1/N_t) sum_i (z_j^i - <z_j>)^2;
+//   Convection (docs/model.md): at phase 0 of each cycle j, s_j^2 = (1/N_t) sum_i (z_j^i - <z_j>)^2;
 //     s_c^2 = mean of s_j^2 over the cycles; convecting when s_c > sigma.
 //   Bouncing bed: h_j(k) = <z^i>_tracers - z_bottom at phase k of cycle j;
 //     s(k) = mean of h_j(k) over complete cycles (all N_k phases sampled);
