@@ -44,6 +44,8 @@ file(GLOB VIBRODEM_CORE_SOURCES CONFIGURE_DEPENDS
   ${CMAKE_CURRENT_SOURCE_DIR}/src/scene/*.cpp)
 add_library(vibrodem_core ${VIBRODEM_CORE_SOURCES})
 add_library(vibrodem::core ALIAS vibrodem_core)
+# Installed as vibrodem::core too (find_package(vibrodem)), the name used in this tree.
+set_target_properties(vibrodem_core PROPERTIES EXPORT_NAME core)
 target_include_directories(vibrodem_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:include>)
