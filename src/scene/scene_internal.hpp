@@ -29,6 +29,25 @@ struct KeyInfo {
   KeyKind kind;
 };
 
+// The numeric fields of a contact table ([contact], [wall]) and of one [[particles.disk]],
+// in the order they are read and checked (then clamp_normal, and a disk's tracer flag).
+struct ContactField {
+  const char* name;
+  double ContactParams::*member;
+};
+inline constexpr ContactField kContactFields[] = {
+    {"k_n", &ContactParams::k_n},         {"k_t", &ContactParams::k_t}, {"gamma_n", &ContactParams::gamma_n},
+    {"gamma_t", &ContactParams::gamma_t}, {"mu", &ContactParams::mu},
+};
+struct DiskField {
+  const char* name;
+  double DiskSpec::*member;
+};
+inline constexpr DiskField kDiskFields[] = {
+    {"x", &DiskSpec::x},         {"z", &DiskSpec::z},       {"vx", &DiskSpec::vx},
+    {"vz", &DiskSpec::vz},       {"omega", &DiskSpec::omega}, {"diameter", &DiskSpec::diameter},
+};
+
 const KeyInfo* find_key(std::string_view name);
 std::vector<std::string> key_names();
 // "; did you mean a or b?" for the known names closest to `name`, or "".

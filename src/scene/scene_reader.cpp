@@ -142,11 +142,7 @@ class Reader {
 
 // Reads one contact table; absent keys keep the values already in `c`.
 void read_contact(const Reader& r, const std::string& table, ContactParams& c) {
-  r.read(table + ".k_n", c.k_n);
-  r.read(table + ".k_t", c.k_t);
-  r.read(table + ".gamma_n", c.gamma_n);
-  r.read(table + ".gamma_t", c.gamma_t);
-  r.read(table + ".mu", c.mu);
+  for (const ContactField& f : kContactFields) r.read(table + "." + f.name, c.*f.member);
   r.read(table + ".clamp_normal", c.clamp_normal);
 }
 
@@ -161,12 +157,7 @@ void read_disks(const Reader& r, Scene& scene) {
     for (const char* required : {"x", "z"})
       if (!r.has(item + "." + required))
         fail(r.where().at_node(item, *items.get(i)), std::string("missing required key ") + required);
-    r.read(item + ".x", disk.x);
-    r.read(item + ".z", disk.z);
-    r.read(item + ".vx", disk.vx);
-    r.read(item + ".vz", disk.vz);
-    r.read(item + ".omega", disk.omega);
-    r.read(item + ".diameter", disk.diameter);
+    for (const DiskField& f : kDiskFields) r.read(item + "." + f.name, disk.*f.member);
     r.read(item + ".tracer", disk.tracer);
     scene.particles.disks.push_back(disk);
   }

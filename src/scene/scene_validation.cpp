@@ -46,11 +46,12 @@ class Checker {
 };
 
 void check_contact(const Checker& c, const std::string& table, const ContactParams& p) {
-  c.positive(table + ".k_n", p.k_n);
-  c.non_negative(table + ".k_t", p.k_t);
-  c.non_negative(table + ".gamma_n", p.gamma_n);
-  c.non_negative(table + ".gamma_t", p.gamma_t);
-  c.non_negative(table + ".mu", p.mu);
+  // k_n > 0; the other fields >= 0.
+  for (const ContactField& f : kContactFields) {
+    const std::string key = table + "." + f.name;
+    if (f.member == &ContactParams::k_n) c.positive(key, p.*f.member);
+    else c.non_negative(key, p.*f.member);
+  }
 }
 
 // gravity, box, drive and the two contact tables.
@@ -86,12 +87,12 @@ void check_particle_ranges(const Scene& s, const Checker& c) {
   for (std::size_t i = 0; i < p.disks.size(); ++i) {
     const std::string item = "particles.disk[" + std::to_string(i) + "]";
     const DiskSpec& d = p.disks[i];
-    c.finite(item + ".x", d.x);
-    c.finite(item + ".z", d.z);
-    c.finite(item + ".vx", d.vx);
-    c.finite(item + ".vz", d.vz);
-    c.finite(item + ".omega", d.omega);
-    c.positive(item + ".diameter", d.diameter);
+    // diameter > 0; the other fields finite.
+    for (const DiskField& f : kDiskFields) {
+      const std::string key = item + "." + f.name;
+      if (f.member == &DiskSpec::diameter) c.positive(key, d.*f.member);
+      else c.finite(key, d.*f.member);
+    }
   }
 }
 
