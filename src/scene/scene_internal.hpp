@@ -25,8 +25,9 @@ using Overrides = std::vector<std::pair<std::string, std::string>>;
 enum class KeyKind { kTable, kTableArray, kLeaf };
 
 struct KeyInfo {
-  const char* name;  // dotted; the fields of one disk under "particles.disk"
+  const char* name;     // dotted; the fields of one disk under "particles.disk"
   KeyKind kind;
+  const char* meaning;  // one line, with the unit
 };
 
 // The numeric fields of a contact table ([contact], [wall]) and of one [[particles.disk]],
