@@ -195,6 +195,101 @@ bool run_point(const Sweep& sweep, const SweepPoint& p, int threads, int rank, s
   return ok;
 }
 
+// Rank 0 of several: hands out the pending points, largest cost first, one to each worker
+// that asks, and says "no more" (-1) once they are all out.
+void hand_out(const Sweep& sweep, std::deque<const SweepPoint*>& pending, int size, bool quiet) {
+  const std::size_t total_to_run = pending.size();
+  std::size_t done = 0;
+  int active = size - 1;
+  while (active > 0) {
+    int msg[2];
+    MPI_Status from;
+    MPI_Recv(msg, 2, MPI_INT, MPI_ANY_SOURCE, kTagReady, MPI_COMM_WORLD, &from);
+    if (msg[0] >= 0) ++done;
+    if (msg[0] >= 0 && !quiet)
+      std::fprintf(stderr, "vibrodem sweep: [%zu/%zu] %-40s %s (rank %d)\n", done, total_to_run,
+                   sweep.points[static_cast<std::size_t>(msg[0])].name.c_str(), msg[1] ? "ok" : "FAILED",
+                   from.MPI_SOURCE);
+    int next = -1;
+    if (!pending.empty()) {
+      next = static_cast<int>(pending.front()->index);
+      pending.pop_front();
+    } else {
+      --active;
+    }
+    MPI_Send(&next, 1, MPI_INT, from.MPI_SOURCE, kTagAssign, MPI_COMM_WORLD);
+  }
+}
+
+// Rank 0: the plan, the points (itself when alone, else through the workers), the table.
+// Returns the exit status: 4 when a point failed.
+int coordinate(const Sweep& sweep, int threads, int size, bool quiet) {
+  fs::create_directories(sweep.output);
+  std::vector<const SweepPoint*> order;
+  for (const SweepPoint& p : sweep.points) order.push_back(&p);
+  std::stable_sort(order.begin(), order.end(),
+                   [](const SweepPoint* a, const SweepPoint* b) { return a->cost > b->cost; });
+  std::deque<const SweepPoint*> pending;
+  std::size_t skipped = 0;
+  for (const SweepPoint* p : order) {
+    if (sweep_point_finished(sweep, *p)) ++skipped;
+    else pending.push_back(p);
+  }
+  {
+    Json points = Json::array();
+    for (const SweepPoint& p : sweep.points) points.push_back({{"name", p.name}, {"index", p.index}});
+    write_atomically(fs::path(sweep.output) / "points.json", points.dump(2) + "\n");
+  }
+  if (!quiet)
+    std::fprintf(stderr, "vibrodem sweep (MPI, %d ranks): %zu points, %zu finished, %zu to run\n", size,
+                 sweep.points.size(), skipped, pending.size());
+  const double start = wall_clock();
+  std::size_t done = 0;
+  if (size == 1) {  // no workers: run them here
+    for (const SweepPoint* p : pending) {
+      std::string why;
+      const bool ok = run_point(sweep, *p, threads, 0, why);
+      if (!quiet) std::fprintf(stderr, "vibrodem sweep: [%zu/%zu] %s %s\n", ++done, pending.size(), p->name.c_str(), ok ? "ok" : why.c_str());
+    }
+  } else {
+    hand_out(sweep, pending, size, quiet);
+  }
+  SweepReport report;
+  report.points = sweep.points.size();
+  report.skipped = skipped;
+  write_sweep_table(sweep, report);
+  std::fprintf(stderr, "vibrodem sweep: %zu points, %zu failed; %.1f s on %d ranks; table %s\n", report.points,
+               report.failed, wall_clock() - start, size, report.table.c_str());
+  return report.failed > 0 ? 4 : 0;
+}
+
+// A worker rank: asks rank 0 for points and runs them until told there are no more; a
+// SIGINT/SIGTERM goes on to the running point, and the rank leaves once it has checkpointed.
+void work(const Sweep& sweep, int threads, int rank) {
+  struct sigaction sa {};
+  sa.sa_handler = forward_signal;
+  sigemptyset(&sa.sa_mask);
+  sa.sa_flags = SA_RESTART;
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+  int msg[2] = {-1, 0};
+  for (;;) {
+    MPI_Send(msg, 2, MPI_INT, 0, kTagReady, MPI_COMM_WORLD);
+    int index = -1;
+    MPI_Recv(&index, 1, MPI_INT, 0, kTagAssign, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+    if (index < 0) break;
+    std::string why;
+    msg[0] = index;
+    msg[1] = run_point(sweep, sweep.points[static_cast<std::size_t>(index)], threads, rank, why) ? 1 : 0;
+    if (g_stop) {  // the job is being ended: the point has checkpointed; no MPI shutdown to wait for
+      std::fprintf(stderr, "vibrodem sweep: rank %d stopped by signal %d after %s\n", rank,
+                   static_cast<int>(g_stop), sweep.points[static_cast<std::size_t>(index)].name.c_str());
+      std::fflush(nullptr);
+      std::_Exit(128 + static_cast<int>(g_stop));
+    }
+  }
+}
+
 }  // namespace
 
 int run_mpi_sweep(const std::string& sweep_file, const std::string& output, int threads_per_job, bool quiet) {
@@ -207,87 +302,10 @@ int run_mpi_sweep(const std::string& sweep_file, const std::string& output, int 
   try {
     const Sweep sweep = load_sweep(sweep_file, output);  // every rank: the same plan
     const int threads = std::max(1, threads_per_job);
-    if (rank == 0) {
-      fs::create_directories(sweep.output);
-      std::vector<const SweepPoint*> order;
-      for (const SweepPoint& p : sweep.points) order.push_back(&p);
-      std::stable_sort(order.begin(), order.end(),
-                       [](const SweepPoint* a, const SweepPoint* b) { return a->cost > b->cost; });
-      std::deque<const SweepPoint*> pending;
-      std::size_t skipped = 0;
-      for (const SweepPoint* p : order) {
-        if (sweep_point_finished(sweep, *p)) ++skipped;
-        else pending.push_back(p);
-      }
-      {
-        Json points = Json::array();
-        for (const SweepPoint& p : sweep.points) points.push_back({{"name", p.name}, {"index", p.index}});
-        write_atomically(fs::path(sweep.output) / "points.json", points.dump(2) + "\n");
-      }
-      if (!quiet)
-        std::fprintf(stderr, "vibrodem sweep (MPI, %d ranks): %zu points, %zu finished, %zu to run\n", size,
-                     sweep.points.size(), skipped, pending.size());
-      const double start = wall_clock();
-      const std::size_t total_to_run = pending.size();
-      std::size_t done = 0;
-      if (size == 1) {  // no workers: run them here
-        for (const SweepPoint* p : pending) {
-          std::string why;
-          const bool ok = run_point(sweep, *p, threads, 0, why);
-          if (!quiet) std::fprintf(stderr, "vibrodem sweep: [%zu/%zu] %s %s\n", ++done, pending.size(), p->name.c_str(), ok ? "ok" : why.c_str());
-        }
-      } else {
-        int active = size - 1;
-        while (active > 0) {
-          int msg[2];
-          MPI_Status from;
-          MPI_Recv(msg, 2, MPI_INT, MPI_ANY_SOURCE, kTagReady, MPI_COMM_WORLD, &from);
-          if (msg[0] >= 0) ++done;
-          if (msg[0] >= 0 && !quiet)
-            std::fprintf(stderr, "vibrodem sweep: [%zu/%zu] %-40s %s (rank %d)\n", done, total_to_run,
-                         sweep.points[static_cast<std::size_t>(msg[0])].name.c_str(), msg[1] ? "ok" : "FAILED",
-                         from.MPI_SOURCE);
-          int next = -1;
-          if (!pending.empty()) {
-            next = static_cast<int>(pending.front()->index);
-            pending.pop_front();
-          } else {
-            --active;
-          }
-          MPI_Send(&next, 1, MPI_INT, from.MPI_SOURCE, kTagAssign, MPI_COMM_WORLD);
-        }
-      }
-      SweepReport report;
-      report.points = sweep.points.size();
-      report.skipped = skipped;
-      write_sweep_table(sweep, report);
-      std::fprintf(stderr, "vibrodem sweep: %zu points, %zu failed; %.1f s on %d ranks; table %s\n", report.points,
-                   report.failed, wall_clock() - start, size, report.table.c_str());
-      status = report.failed > 0 ? 4 : 0;
-    } else {
-      struct sigaction sa {};
-      sa.sa_handler = forward_signal;
-      sigemptyset(&sa.sa_mask);
-      sa.sa_flags = SA_RESTART;
-      sigaction(SIGINT, &sa, nullptr);
-      sigaction(SIGTERM, &sa, nullptr);
-      int msg[2] = {-1, 0};
-      for (;;) {
-        MPI_Send(msg, 2, MPI_INT, 0, kTagReady, MPI_COMM_WORLD);
-        int index = -1;
-        MPI_Recv(&index, 1, MPI_INT, 0, kTagAssign, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
-        if (index < 0) break;
-        std::string why;
-        msg[0] = index;
-        msg[1] = run_point(sweep, sweep.points[static_cast<std::size_t>(index)], threads, rank, why) ? 1 : 0;
-        if (g_stop) {  // the job is being ended: the point has checkpointed; no MPI shutdown to wait for
-          std::fprintf(stderr, "vibrodem sweep: rank %d stopped by signal %d after %s\n", rank,
-                       static_cast<int>(g_stop), sweep.points[static_cast<std::size_t>(index)].name.c_str());
-          std::fflush(nullptr);
-          std::_Exit(128 + static_cast<int>(g_stop));
-        }
-      }
-    }
+    if (rank == 0)
+      status = coordinate(sweep, threads, size, quiet);
+    else
+      work(sweep, threads, rank);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "vibrodem: error (rank %d): %s\n", rank, e.what());
     MPI_Abort(MPI_COMM_WORLD, 2);
