@@ -3,16 +3,17 @@
 
 #include <cstdint>
 #include <string>
+#include <vector>
 
+#include "vibrodem/observers/observable_rows.hpp"
 #include "vibrodem/snapshot.hpp"
 
 namespace vibrodem {
 
-class H5mdWriter;
 struct StateRecord;  // io/checkpoint.hpp
 
 // T_g = (1/N) sum_i (1/2) m_i |v_i - v_cm|^2 with the mass-weighted centre-of-mass
-// velocity v_cm = sum_i m_i v_i / sum_i m_i (SPEC.md: (m/N) <sum_i 1/2 |v_i - v_cm|^2>,
+// velocity v_cm = sum_i m_i v_i / sum_i m_i (docs/model.md: (m/N) <sum_i 1/2 |v_i - v_cm|^2>,
 // which it equals for equal masses); translational only. The time average runs over
 // every phase sample. T_g* = <T_g> / (m g sigma) with m the mean disk mass and sigma
 // the mean diameter; with gravity 0, g = 1 is used (reference_gravity() says which).
@@ -22,7 +23,7 @@ class TemperatureObserver {
 
   void sample(const Snapshot& s, int phase, std::int64_t cycle);
   // temperature/T_g_star of the samples since the last call.
-  void write_series(H5mdWriter& w);
+  void take_rows(std::vector<ObservableSample>& out);
 
   std::int64_t samples() const noexcept { return count_; }
   double reference_gravity() const noexcept { return g_; }
