@@ -51,6 +51,7 @@ constexpr KeyInfo kKeys[] = {
     {"contact.gamma_t", KeyKind::kLeaf},
     {"contact.mu", KeyKind::kLeaf},
     {"contact.clamp_normal", KeyKind::kLeaf},
+    {"contact.onset", KeyKind::kLeaf},
     {"wall", KeyKind::kTable},
     {"wall.k_n", KeyKind::kLeaf},
     {"wall.k_t", KeyKind::kLeaf},
@@ -58,6 +59,7 @@ constexpr KeyInfo kKeys[] = {
     {"wall.gamma_t", KeyKind::kLeaf},
     {"wall.mu", KeyKind::kLeaf},
     {"wall.clamp_normal", KeyKind::kLeaf},
+    {"wall.onset", KeyKind::kLeaf},
     {"particles", KeyKind::kTable},
     {"particles.count", KeyKind::kLeaf},
     {"particles.diameter", KeyKind::kLeaf},
@@ -410,6 +412,8 @@ void read_contact(const Reader& r, const std::string& table, ContactParams& c) {
   r.read(table + ".gamma_t", c.gamma_t);
   r.read(table + ".mu", c.mu);
   r.read(table + ".clamp_normal", c.clamp_normal);
+  r.read_choice<ContactOnset>(table + ".onset", c.onset,
+                              {{"touch", ContactOnset::kTouch}, {"step", ContactOnset::kStep}});
 }
 
 void read_disks(const Reader& r, Scene& scene) {

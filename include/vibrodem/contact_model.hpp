@@ -30,35 +30,110 @@ struct ContactForce {
 // xi += v_t dt,  F_t = -k_t xi - gamma_t m_eff v_t,  capped at |F_t| <= mu |F_n|;
 // when capped, xi is reset to the spring length that gives the capped force
 // (Cundall & Strack 1979), so the disks slide with F_t = mu |F_n|.
+//
+// Onset and end of the tangential history (contact.onset; docs/model.md, docs/accuracy.md).
+// With kTouch the events of the continuous law that fall between two steps are placed
+// inside the step, from the overlap and the normal speed (delta and v_n change linearly
+// over a step of free flight):
+//  - touch: a contact without a spring from the previous step (xi == 0 on entry: the
+//    callers pass 0 for a new contact) touched tau = delta / (-v_n) before this step
+//    (tau = dt when that points before the step's start or the disks do not approach).
+//    Its spring starts there, with the Coulomb cone of that moment (overlap
+//    delta_0 = delta + v_n tau, 0 at the touch):
+//      xi_0 = 0 projected onto |F_t| <= mu |k_n delta_0 - gamma_n m_eff v_n|,
+//    and is advanced over the rest of the step, xi = xi_0 + v_t tau;
+//  - the cone closes: F_n = k_n delta - gamma_n m_eff v_n turns attractive near the end of
+//    a contact, and where it passes 0 the cone is empty, so the spring is forced to
+//    xi = -gamma_t m_eff v_t / k_t whatever it held. When that happened theta =
+//    -F_n / (k_n v_n) before this step (F_n one step earlier, F_n + k_n v_n dt, was > 0),
+//    the spring restarts there: xi = -gamma_t m_eff v_t / k_t + v_t theta;
+//  - impulses: a step's force acts over its kick window [t - dt/2, t + dt/2] (velocity
+//    Verlet). The tangential force jumps at the touch (the dashpot) and at the separation,
+//    and falls to 0 within a fraction of a step where the cone closes; the step that sees
+//    such an event weights F_t by w = (a + b) / dt, the time of the window (extended to
+//    the event) in which the force acts: a = tau at a touch (else dt/2); b = sigma =
+//    delta / v_n when the contact ends before the next step, (theta_c + theta_b) / 2 when
+//    the cone closes theta_c = F_n / (k_n v_n) after this step, having bound |F_t| theta_b
+//    after it (the cone shrinks linearly to 0), else dt/2. The weighted force stays inside
+//    this step's cone; F_n is not weighted (e_n and t_c are the classic ones).
+//    Each rule removes an error of order dt; together the oblique cases of
+//    tests/data/oblique_reference.csv are within 1 % at dt = t_c/50 at every phase.
+// With kStep (the classic start) the first projection uses this step's cone, larger by
+// mu k_n delta: with k_t << k_n the spring starts far too short whenever a contact starts
+// by sliding, and that error lives through the contact; the closing cone is seen only by a
+// step that lands in it; the impulses of the event steps are off by up to F_t dt / 2.
+// An old spring that is exactly 0 can only be one that v_t == 0 kept there; for it both
+// branches give the same spring (xi_0 = 0, v_t tau = 0): "xi == 0" marks a new contact at
+// no cost in storage.
 struct LinearSpringDashpot {
   double k_n, k_t, gamma_n, gamma_t, mu;
   bool clamp_normal = false;
+  bool onset_touch = true;  // ContactOnset::kTouch
 
   static LinearSpringDashpot from(const ContactParams& p) noexcept {
-    return {p.k_n, p.k_t, p.gamma_n, p.gamma_t, p.mu, p.clamp_normal};
+    return {p.k_n, p.k_t, p.gamma_n, p.gamma_t, p.mu, p.clamp_normal,
+            p.onset == ContactOnset::kTouch};
   }
 
-  double normal(const ContactGeometry& g) const noexcept {
-    const double f_n = k_n * g.delta - gamma_n * g.m_eff * g.v_n;
+  double normal_at(double delta, const ContactGeometry& g) const noexcept {
+    const double f_n = k_n * delta - gamma_n * g.m_eff * g.v_n;
     return (clamp_normal && f_n < 0.0) ? 0.0 : f_n;
   }
+  double normal(const ContactGeometry& g) const noexcept { return normal_at(g.delta, g); }
 
   // Updates the tangential spring xi of this contact and returns the force. Written
   // with selects rather than branches: whether a contact slides is not predictable,
   // and a mispredicted branch here costs more than the arithmetic (docs/profiling.md).
   ContactForce evaluate(const ContactGeometry& g, double& xi, double dt) const noexcept {
     const double f_n = normal(g);
-    const double s = xi + g.v_t * dt;
     const double damping = gamma_t * g.m_eff * g.v_t;
+    // 1/k_t is loop-invariant where this is inlined: no division per contact.
+    const double inv_k_t = k_t > 0.0 ? 1.0 / k_t : 0.0;
+    if (!onset_touch) {  // loop-invariant where inlined: the classic law
+      const double s = xi + g.v_t * dt;
+      const double f_free = -k_t * s - damping;
+      const double f_max = mu * std::fabs(f_n);
+      const bool slide = std::fabs(f_free) > f_max;
+      const double f_cap = std::copysign(f_max, f_free);
+      const double s_cap = -(f_cap + damping) * inv_k_t;
+      xi = slide ? s_cap : s;
+      return {f_n, slide ? f_cap : f_free};
+    }
+    const double inv_k_n = 1.0 / k_n, inv_dt = 1.0 / dt;  // loop-invariant
+    const double inv_mu_k_n = mu > 0.0 ? inv_k_n / mu : 0.0;
+    const double f_raw = k_n * g.delta - gamma_n * g.m_eff * g.v_n;  // F_n before any clamp
+    const double approach = -g.v_n;
+    const bool fresh = xi == 0.0;
+    const bool starts = approach * dt > g.delta;  // the touch lies inside this step
+    const bool ends = g.v_n * dt > g.delta;       // the separation, before the next step
+    const bool closed = f_raw <= 0.0 && f_raw + k_n * g.v_n * dt > 0.0;  // cone closed in it
+    const bool closes = f_raw > 0.0 && f_raw < k_n * g.v_n * dt;         // before the next
+    // 1/|v_n| (one division): delta/|v_n| is tau at a touch, sigma at the separation.
+    const double inv_v = 1.0 / (starts || ends || closed || closes ? std::fabs(g.v_n) : 1.0);
+    const double until = g.delta * inv_v;
+    const double tau = starts ? until : dt;
+    const double f_max_0 = mu * std::fabs(normal_at(starts ? 0.0 : g.delta - approach * dt, g));
+    const bool slide_0 = std::fabs(damping) > f_max_0;
+    const double xi_touch = slide_0 ? -(std::copysign(f_max_0, -damping) + damping) * inv_k_t : 0.0;
+    const double theta = -f_raw * inv_v * inv_k_n;  // since the cone closed (when closed)
+    const double xi_0 = fresh ? xi_touch : (closed ? -damping * inv_k_t : xi);
+    const double h = fresh ? tau : (closed ? theta : dt);
+    const double s = xi_0 + g.v_t * h;
     const double f_free = -k_t * s - damping;
     const double f_max = mu * std::fabs(f_n);
     const bool slide = std::fabs(f_free) > f_max;
     const double f_cap = std::copysign(f_max, f_free);
-    // 1/k_t is loop-invariant where this is inlined: no division per contact.
-    const double inv_k_t = k_t > 0.0 ? 1.0 / k_t : 0.0;
     const double s_cap = -(f_cap + damping) * inv_k_t;
     xi = slide ? s_cap : s;
-    return {f_n, slide ? f_cap : f_free};
+    const double f_t = slide ? f_cap : f_free;
+    // The window of this step in which F_t acts.
+    const double theta_c = f_raw * inv_v * inv_k_n;  // until the cone closes (when closes)
+    const double bound_in = theta_c - std::fabs(f_t) * inv_v * inv_mu_k_n;
+    const double theta_b = bound_in > 0.0 ? bound_in : 0.0;
+    const double a = fresh && starts ? tau : 0.5 * dt;
+    const double b = closes ? 0.5 * (theta_c + theta_b) : (ends ? until : 0.5 * dt);
+    const double f_w = std::fabs(f_t) * ((a + b) * inv_dt);
+    return {f_n, std::copysign(f_w < f_max ? f_w : f_max, f_t)};
   }
 };
 

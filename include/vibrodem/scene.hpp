@@ -16,6 +16,14 @@ class SceneError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// Where a new contact's tangential spring starts (docs/model.md, docs/accuracy.md):
+//   kTouch (default): at the moment of touch, interpolated within the step from the overlap
+//     and the approach speed, with the Coulomb cone of that moment; then advanced over the
+//     part of the step spent in contact;
+//   kStep: at the first in-contact step, with the cone of that step (the classic
+//     Cundall-Strack start; first order in dt when a contact starts by sliding).
+enum class ContactOnset { kTouch, kStep };
+
 // Linear spring-dashpot with Coulomb-capped tangential spring (SPEC.md "Contact model").
 struct ContactParams {
   double k_n = 1e6;      // normal stiffness [m g / sigma]
@@ -24,6 +32,7 @@ struct ContactParams {
   double gamma_t = 100;  // tangential damping rate [sqrt(g / sigma)]
   double mu = 0.6;       // static friction coefficient
   bool clamp_normal = false;  // clamp F_n >= 0 (not the paper's default)
+  ContactOnset onset = ContactOnset::kTouch;  // contact.onset = "touch" | "step"
 };
 
 // One disk of an explicit list (particles.init = "list").
