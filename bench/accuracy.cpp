@@ -11,7 +11,13 @@
 //      bed-plate gap, and the time-averaged T_g*, against a reference run at dt = t_c / 1000.
 //      Trajectories of a many-disk bed diverge (chaos), so only such averages converge; a run
 //      perturbed by 1e-9 sigma gives the floor below which no dt can be resolved.
+//  (d) with --oblique REF.csv (tools/oblique_reference.py --grid accuracy REF.csv): the oblique
+//      wall and pair impacts of REF.csv through velocity Verlet at dt = t_c/k, k = 12.5 .. 800,
+//      with contact.onset = "touch" and "step", the touch at 8 phases of a step; one CSV row
+//      per run into --oblique-out (tools/oblique_report.py makes the tables and the plot).
+//      --oblique-only skips (a)-(c).
 // Usage: vibrodem_accuracy [--out FILE.json] [--jobs N] [--bed-periods P] [--quick]
+//                          [--oblique REF.csv --oblique-out RUNS.csv [--oblique-only]]
 #include <omp.h>
 
 #include <algorithm>
@@ -29,6 +35,7 @@
 #include "vibrodem/initial_state.hpp"
 #include "vibrodem/scene.hpp"
 #include "vibrodem/simulation.hpp"
+#include "../tests/oblique_impact.hpp"
 
 namespace {
 
@@ -381,13 +388,49 @@ std::string json_string(const std::string& s) {
   return out + "\"";
 }
 
+// (d) Every case x onset x k x phase of the oblique grid, one CSV row per run.
+int oblique_grid(const std::string& ref_path, const std::string& out_path, bool quick) {
+  const auto cases = vibrodem::oblique::read_cases(ref_path);
+  std::vector<double> ks = {12.5, 25, 50, 100, 200, 400, 800};
+  if (quick) ks = {25, 50};
+  const int phases = quick ? 2 : 8;
+  std::ofstream f(out_path);
+  f.precision(12);
+  f << "case,kind,onset,k,phase,dt,e_t,omega,angle,energy,ref_e_t,ref_omega,ref_angle,ref_energy,"
+       "wall_seconds,steps\n";
+  const double t0 = now();
+  for (const auto& c : cases)
+    for (const auto onset : {vibrodem::ContactOnset::kTouch, vibrodem::ContactOnset::kStep})
+      for (double k : ks)
+        for (int j = 0; j < phases; ++j) {
+          const double phase = (j + 0.5) / phases;
+          const auto r = vibrodem::oblique::run(c, k, onset, phase);
+          if (!r.ended) {
+            std::fprintf(stderr, "accuracy: %s k=%g: the contact did not end\n", c.name.c_str(), k);
+            return 1;
+          }
+          f << c.name << ',' << c.kind << ',' << (onset == vibrodem::ContactOnset::kTouch ? "touch" : "step")
+            << ',' << k << ',' << phase << ',' << r.dt << ',' << r.e_t << ',' << r.omega << ',' << r.angle
+            << ',' << r.energy << ',' << c.e_t << ',' << c.omega << ',' << c.angle << ',' << c.energy << ','
+            << r.wall_seconds << ',' << r.steps << '\n';
+        }
+  if (!f) {
+    std::fprintf(stderr, "accuracy: cannot write %s\n", out_path.c_str());
+    return 1;
+  }
+  std::fprintf(stderr, "accuracy: oblique grid (%zu cases) written to %s in %.1f s\n", cases.size(),
+               out_path.c_str(), now() - t0);
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   std::string out = "accuracy.json";
   int jobs = 2;
   double measured = 2.0, transient = 1.0;
-  bool quick = false;
+  bool quick = false, oblique_only = false;
+  std::string oblique_ref, oblique_out = "oblique_runs.csv";
   for (int a = 1; a < argc; ++a) {
     const std::string arg = argv[a];
     const auto value = [&]() -> std::string {
@@ -402,11 +445,19 @@ int main(int argc, char** argv) {
     else if (arg == "--bed-periods") measured = std::atof(value().c_str());
     else if (arg == "--transient-periods") transient = std::atof(value().c_str());
     else if (arg == "--quick") quick = true;
+    else if (arg == "--oblique") oblique_ref = value();
+    else if (arg == "--oblique-out") oblique_out = value();
+    else if (arg == "--oblique-only") oblique_only = true;
     else {
       std::fprintf(stderr, "usage: vibrodem_accuracy [--out FILE.json] [--jobs N] [--bed-periods P] "
-                           "[--transient-periods P] [--quick]\n");
+                           "[--transient-periods P] [--quick] [--oblique REF.csv --oblique-out RUNS.csv "
+                           "[--oblique-only]]\n");
       return 2;
     }
+  }
+  if (!oblique_ref.empty()) {
+    if (const int rc = oblique_grid(oblique_ref, oblique_out, quick)) return rc;
+    if (oblique_only) return 0;
   }
   std::vector<int> ks = {5, 10, 20, 50, 100, 200};
   if (quick) {

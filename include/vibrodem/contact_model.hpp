@@ -130,9 +130,10 @@ struct LinearSpringDashpot {
     const double theta_c = f_raw * inv_v * inv_k_n;  // until the cone closes (when closes)
     const double bound_in = theta_c - std::fabs(f_t) * inv_v * inv_mu_k_n;
     const double theta_b = bound_in > 0.0 ? bound_in : 0.0;
-    const double a = fresh && starts ? tau : 0.5 * dt;
-    const double b = closes ? 0.5 * (theta_c + theta_b) : (ends ? until : 0.5 * dt);
-    const double f_w = std::fabs(f_t) * ((a + b) * inv_dt);
+    // w - 1 = (a - dt/2 + b - dt/2) / dt: exactly 1 in a step without an event.
+    const double a = fresh && starts ? tau - 0.5 * dt : 0.0;
+    const double b = closes ? 0.5 * (theta_c + theta_b - dt) : (ends ? until - 0.5 * dt : 0.0);
+    const double f_w = std::fabs(f_t) * (1.0 + (a + b) * inv_dt);
     return {f_n, std::copysign(f_w < f_max ? f_w : f_max, f_t)};
   }
 };

@@ -4,12 +4,21 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
+#include <random>
 
 namespace vibrodem {
 namespace {
 
-// The paper's coefficients: k_n = 1e6, k_t = 1e4, gamma_n = gamma_t = 100, mu = 0.6.
-LinearSpringDashpot paper_model() { return LinearSpringDashpot::from(ContactParams{}); }
+// The paper's coefficients: k_n = 1e6, k_t = 1e4, gamma_n = gamma_t = 100, mu = 0.6, with the
+// classic onset (contact.onset = "step"), whose arithmetic the hand values below follow; the
+// default onset ("touch") has its own hand values at the end.
+LinearSpringDashpot paper_model() {
+  ContactParams p;
+  p.onset = ContactOnset::kStep;
+  return LinearSpringDashpot::from(p);
+}
+LinearSpringDashpot touch_model() { return LinearSpringDashpot::from(ContactParams{}); }
 
 ContactGeometry geometry(double delta, double v_n, double v_t, double m_eff = 0.5) {
   ContactGeometry g;
@@ -42,6 +51,9 @@ TEST(LinearSpringDashpot, FromCopiesParameters) {
   EXPECT_EQ(m.mu, 0.25);
   EXPECT_TRUE(m.clamp_normal);
   EXPECT_FALSE(paper_model().clamp_normal);  // the paper's default: damping included, unclamped
+  EXPECT_TRUE(touch_model().onset_touch);     // the default onset
+  p.onset = ContactOnset::kStep;
+  EXPECT_FALSE(LinearSpringDashpot::from(p).onset_touch);
 }
 
 // Pure normal overlap at rest: F_n = k_n delta = 1e6 * 1e-3 = 1000, no tangential force,
@@ -150,6 +162,97 @@ TEST(LinearSpringDashpot, FrictionlessAndNoSpring) {
   f = m.evaluate(geometry(1e-3, 0.0, 100.0), xi, 1e-4);  // damping 5000 > 600
   EXPECT_REL(f.f_t, -600.0);
   EXPECT_EQ(xi, 0.0);
+}
+
+// The evaluator of a111419 (before contact.onset), verbatim: contact.onset = "step" must give
+// its bits for any input, new contacts (xi = 0) included.
+ContactForce classic_a111419(const LinearSpringDashpot& m, const ContactGeometry& g, double& xi,
+                             double dt) {
+  const double f_n = m.normal(g);
+  const double s = xi + g.v_t * dt;
+  const double damping = m.gamma_t * g.m_eff * g.v_t;
+  const double f_free = -m.k_t * s - damping;
+  const double f_max = m.mu * std::fabs(f_n);
+  const bool slide = std::fabs(f_free) > f_max;
+  const double f_cap = std::copysign(f_max, f_free);
+  const double inv_k_t = m.k_t > 0.0 ? 1.0 / m.k_t : 0.0;
+  const double s_cap = -(f_cap + damping) * inv_k_t;
+  xi = slide ? s_cap : s;
+  return {f_n, slide ? f_cap : f_free};
+}
+
+TEST(LinearSpringDashpot, StepOnsetGivesTheClassicBits) {
+  std::mt19937_64 rng(16);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const LinearSpringDashpot m = paper_model();
+  for (int k = 0; k < 100000; ++k) {
+    const ContactGeometry g = geometry(1e-3 * (1.0 + u(rng)), 2.0 * u(rng), 3.0 * u(rng), 0.5 + 0.4 * u(rng));
+    const double xi0 = k % 3 == 0 ? 0.0 : 1e-2 * u(rng);
+    double xi_a = xi0, xi_b = xi0;
+    const ContactForce a = m.evaluate(g, xi_a, 4.4e-5);
+    const ContactForce b = classic_a111419(m, g, xi_b, 4.4e-5);
+    ASSERT_EQ(std::memcmp(&a.f_n, &b.f_n, sizeof(double)), 0) << k;
+    ASSERT_EQ(std::memcmp(&a.f_t, &b.f_t, sizeof(double)), 0) << k;
+    ASSERT_EQ(std::memcmp(&xi_a, &xi_b, sizeof(double)), 0) << k;
+  }
+}
+
+// Touch onset, a new contact that touched tau = delta / (-v_n) = 1e-5 before this step
+// (dt = 4e-5, m_eff = 1, v_n = -1, v_t = 2, delta = 1e-5):
+//   at the touch F_n = -gamma_n m v_n = 100, cone 60 < damping 200: the spring starts at the
+//   cap, xi_0 = -(-60 + 200) / 1e4 = -0.014; then xi = xi_0 + v_t tau = -0.01398 and
+//   F_t = 139.8 - 200 = -60.2, inside this step's cone 0.6 * (10 + 100) = 66 (it sticks);
+//   the window of the step in which it acts is tau + dt/2 = 3e-5 of 4e-5: F_t = -45.15.
+// The classic start slides at this step's cone instead: F_t = -66, xi = -(-66 + 200)/1e4.
+TEST(LinearSpringDashpot, TouchOnsetStartsTheSpringAtTheTouch) {
+  const ContactGeometry g = geometry(1e-5, -1.0, 2.0, 1.0);
+  double xi = 0.0;
+  const ContactForce f = touch_model().evaluate(g, xi, 4e-5);
+  EXPECT_REL(f.f_n, 110.0);
+  EXPECT_NEAR(xi, -0.01398, 1e-15);
+  EXPECT_NEAR(f.f_t, -60.2 * 0.75, 1e-9);
+  double xs = 0.0;
+  const ContactForce c = paper_model().evaluate(g, xs, 4e-5);
+  EXPECT_REL(c.f_t, -66.0);
+  EXPECT_REL(xs, -(-66.0 + 200.0) / 1e4);
+  // An old contact (xi != 0) is the classic step whatever its overlap.
+  double xo = -0.01, xc = -0.01;
+  const ContactForce o = touch_model().evaluate(geometry(1e-3, -1.0, 2.0, 1.0), xo, 4e-5);
+  const ContactForce oc = paper_model().evaluate(geometry(1e-3, -1.0, 2.0, 1.0), xc, 4e-5);
+  EXPECT_EQ(o.f_t, oc.f_t);
+  EXPECT_EQ(xo, xc);
+}
+
+// Touch onset, the cone closed inside this step (delta = 9e-5, v_n = 1, v_t = 0.1, m = 1,
+// dt = 4e-5): F_n = 90 - 100 = -10 now and +30 one step earlier; it passed 0
+// theta = 10 / (k_n v_n) = 1e-5 ago, where the spring was forced to -gamma_t m v_t / k_t =
+// -1e-3. Then xi = -1e-3 + v_t theta = -9.99e-4 and F_t = 9.99 - 10 = -0.01 (inside the
+// cone 6). The classic step keeps the old spring 1e-3 and slides at the cap (-6).
+TEST(LinearSpringDashpot, TouchOnsetRestartsTheSpringWhereTheConeCloses) {
+  const ContactGeometry g = geometry(9e-5, 1.0, 0.1, 1.0);
+  double xi = 1e-3, xs = 1e-3;
+  const ContactForce f = touch_model().evaluate(g, xi, 4e-5);
+  EXPECT_REL(f.f_n, -10.0);
+  EXPECT_NEAR(xi, -9.99e-4, 1e-15);
+  EXPECT_NEAR(f.f_t, -0.01, 1e-9);
+  const ContactForce c = paper_model().evaluate(g, xs, 4e-5);
+  EXPECT_REL(c.f_t, -6.0);
+}
+
+// Touch onset, a contact that ends sigma = delta / v_n = 1e-5 after this step (before the
+// next; delta = 1e-5, v_n = 1, v_t = 0.01, m = 1, dt = 4e-5, spring 1e-4): F_n = 10 - 100 =
+// -90 (the cone closed before the previous step, -50 < 0 then: no restart), the spring steps
+// as in the classic law, F_t = -1e4 (1e-4 + 4e-7) - 1 = -2.004 (inside the cone 54), and acts
+// over dt/2 + sigma of the step's window: F_t = -2.004 * 0.75. F_n is not weighted.
+TEST(LinearSpringDashpot, TouchOnsetWeightsTheLastStep) {
+  const ContactGeometry g = geometry(1e-5, 1.0, 0.01, 1.0);
+  double xi = 1e-4, xs = 1e-4;
+  const ContactForce f = touch_model().evaluate(g, xi, 4e-5);
+  const ContactForce c = paper_model().evaluate(g, xs, 4e-5);
+  EXPECT_REL(c.f_t, -2.004);
+  EXPECT_EQ(xi, xs);
+  EXPECT_REL(f.f_t, -2.004 * 0.75);
+  EXPECT_EQ(f.f_n, c.f_n);
 }
 
 }  // namespace

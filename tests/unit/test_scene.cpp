@@ -143,6 +143,27 @@ TEST(SceneParse, IntegersForDoublesAndEnums) {
   EXPECT_EQ(s.time.integrator, IntegratorKind::kGear4);
 }
 
+// contact.onset: "touch" by default, "step" (the classic start) on request; [wall] inherits it
+// and may set its own; any other value is refused with the allowed ones.
+TEST(SceneParse, ContactOnset) {
+  const Scene d = parse_scene("", "d.toml");
+  EXPECT_EQ(d.contact.onset, ContactOnset::kTouch);
+  EXPECT_EQ(d.wall.onset, ContactOnset::kTouch);
+  const Scene s = parse_scene("[contact]\nonset = \"step\"\n", "s.toml");
+  EXPECT_EQ(s.contact.onset, ContactOnset::kStep);
+  EXPECT_EQ(s.wall.onset, ContactOnset::kStep);
+  const Scene w = parse_scene("[wall]\nonset = \"step\"\n", "w.toml", {"contact.onset=touch"});
+  EXPECT_EQ(w.contact.onset, ContactOnset::kTouch);
+  EXPECT_EQ(w.wall.onset, ContactOnset::kStep);
+  try {
+    parse_scene("[contact]\nonset = \"first\"\n", "b.toml");
+    FAIL() << "no SceneError";
+  } catch (const SceneError& e) {
+    EXPECT_NE(std::string(e.what()).find("unknown value"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("\"touch\", \"step\""), std::string::npos) << e.what();
+  }
+}
+
 TEST(SceneParse, WallOverridesContact) {
   const Scene s = parse_scene("[contact]\nmu = 0.4\n[wall]\nmu = 0.9\n", "w.toml");
   EXPECT_DOUBLE_EQ(s.contact.mu, 0.4);
