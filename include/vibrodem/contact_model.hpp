@@ -52,10 +52,11 @@ struct ContactForce {
 //    and falls to 0 within a fraction of a step where the cone closes; the step that sees
 //    such an event weights F_t by w = (a + b) / dt, the time of the window (extended to
 //    the event) in which the force acts: a = tau at a touch (else dt/2); b = sigma =
-//    delta / v_n when the contact ends before the next step, (theta_c + theta_b) / 2 when
-//    the cone closes theta_c = F_n / (k_n v_n) after this step, having bound |F_t| theta_b
-//    after it (the cone shrinks linearly to 0), else dt/2. The weighted force stays inside
-//    this step's cone; F_n is not weighted (e_n and t_c are the classic ones).
+//    delta / v_n when the contact ends before the next step sticking, (theta_c + theta_b)/2
+//    when the cone closes theta_c = F_n / (k_n v_n) after this step, having bound |F_t|
+//    theta_b after it (the cone shrinks linearly to 0), and the contact sticks again after
+//    (k_t |v_t| < mu k_n v_n), else dt/2. A sliding F_t = mu |F_n| follows F_n, which is not
+//    weighted (e_n and t_c are the classic ones); the weighted force stays inside the cone.
 //    Each rule removes an error of order dt; together the oblique cases of
 //    tests/data/oblique_reference.csv are within 1 % at dt = t_c/50 at every phase.
 // With kStep (the classic start) the first projection uses this step's cone, larger by
@@ -131,8 +132,13 @@ struct LinearSpringDashpot {
     const double bound_in = theta_c - std::fabs(f_t) * inv_v * inv_mu_k_n;
     const double theta_b = bound_in > 0.0 ? bound_in : 0.0;
     // w - 1 = (a - dt/2 + b - dt/2) / dt: exactly 1 in a step without an event.
+    // A contact that slides follows mu |F_n|, whose separation the classic F_n has (no
+    // weight at its end); one that slides on after the cone closes (the free force outruns the
+    // reopening cone, k_t |v_t| > mu k_n v_n) follows mu |F_n| through the kink (no weight).
+    const bool resticks = k_t * std::fabs(g.v_t) < mu * k_n * g.v_n;
     const double a = fresh && starts ? tau - 0.5 * dt : 0.0;
-    const double b = closes ? 0.5 * (theta_c + theta_b - dt) : (ends ? until - 0.5 * dt : 0.0);
+    const double b = closes && resticks ? 0.5 * (theta_c + theta_b - dt)
+                                        : (ends && !slide ? until - 0.5 * dt : 0.0);
     const double f_w = std::fabs(f_t) * (1.0 + (a + b) * inv_dt);
     return {f_n, std::copysign(f_w < f_max ? f_w : f_max, f_t)};
   }
