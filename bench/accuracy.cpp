@@ -1,6 +1,7 @@
 // vibrodem_accuracy: error against run time of each integrator (docs/accuracy.md), as JSON rows.
 //
-// For velocity Verlet, semi-implicit Euler and gear4 at dt = t_c / k, k in {5, 10, 20, 50, 100, 200}:
+// For velocity Verlet, semi-implicit Euler and gear4 at dt = t_c / k, k in {5, 10, 20, 50, 100,
+// 200}:
 //  (a) head-on disk-disk and disk-wall collisions: relative errors of e_n and t_c against the
 //      linear model's closed forms, RMS over 8 positions of the contact start within a step;
 //  (b) oblique disk-wall impacts: at grazing angles (gross sliding all through the contact)
@@ -32,10 +33,10 @@
 #include <string>
 #include <vector>
 
+#include "../tests/oblique_impact.hpp"
 #include "vibrodem/initial_state.hpp"
 #include "vibrodem/scene.hpp"
 #include "vibrodem/simulation.hpp"
-#include "../tests/oblique_impact.hpp"
 
 namespace {
 
@@ -409,10 +410,11 @@ int oblique_grid(const std::string& ref_path, const std::string& out_path, bool 
             std::fprintf(stderr, "accuracy: %s k=%g: the contact did not end\n", c.name.c_str(), k);
             return 1;
           }
-          f << c.name << ',' << c.kind << ',' << (onset == vibrodem::ContactOnset::kTouch ? "touch" : "step")
-            << ',' << k << ',' << phase << ',' << r.dt << ',' << r.e_t << ',' << r.omega << ',' << r.angle
-            << ',' << r.energy << ',' << c.e_t << ',' << c.omega << ',' << c.angle << ',' << c.energy << ','
-            << r.wall_seconds << ',' << r.steps << '\n';
+          f << c.name << ',' << c.kind << ','
+            << (onset == vibrodem::ContactOnset::kTouch ? "touch" : "step") << ',' << k << ','
+            << phase << ',' << r.dt << ',' << r.e_t << ',' << r.omega << ',' << r.angle << ','
+            << r.energy << ',' << c.e_t << ',' << c.omega << ',' << c.angle << ',' << c.energy
+            << ',' << r.wall_seconds << ',' << r.steps << '\n';
         }
   if (!f) {
     std::fprintf(stderr, "accuracy: cannot write %s\n", out_path.c_str());
@@ -445,13 +447,17 @@ int main(int argc, char** argv) {
     else if (arg == "--bed-periods") measured = std::atof(value().c_str());
     else if (arg == "--transient-periods") transient = std::atof(value().c_str());
     else if (arg == "--quick") quick = true;
-    else if (arg == "--oblique") oblique_ref = value();
-    else if (arg == "--oblique-out") oblique_out = value();
-    else if (arg == "--oblique-only") oblique_only = true;
+    else if (arg == "--oblique")
+      oblique_ref = value();
+    else if (arg == "--oblique-out")
+      oblique_out = value();
+    else if (arg == "--oblique-only")
+      oblique_only = true;
     else {
-      std::fprintf(stderr, "usage: vibrodem_accuracy [--out FILE.json] [--jobs N] [--bed-periods P] "
-                           "[--transient-periods P] [--quick] [--oblique REF.csv --oblique-out RUNS.csv "
-                           "[--oblique-only]]\n");
+      std::fprintf(stderr,
+                   "usage: vibrodem_accuracy [--out FILE.json] [--jobs N] [--bed-periods P] "
+                   "[--transient-periods P] [--quick] [--oblique REF.csv --oblique-out RUNS.csv "
+                   "[--oblique-only]]\n");
       return 2;
     }
   }

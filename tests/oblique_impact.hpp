@@ -18,10 +18,10 @@ namespace vibrodem::oblique {
 
 // One case and its reference values (a row of tests/data/oblique_reference.csv).
 struct Case {
-  std::string name, kind;        // kind: "wall" (the floor) or "pair"
-  double d1 = 1, d2 = 1;         // diameters (mass d^2 with the default density)
-  double vx = 0, vz = 0, w1 = 0; // disk 1's velocity and spin before the contact
-  double b = 0;                  // pair: impact parameter b/d (disk 2 at rest)
+  std::string name, kind;         // kind: "wall" (the floor) or "pair"
+  double d1 = 1, d2 = 1;          // diameters (mass d^2 with the default density)
+  double vx = 0, vz = 0, w1 = 0;  // disk 1's velocity and spin before the contact
+  double b = 0;                   // pair: impact parameter b/d (disk 2 at rest)
   double e_t = 0, omega = 0, angle = 0, energy = 0, t_contact = 0;  // reference
 };
 
@@ -45,7 +45,8 @@ inline std::vector<Case> read_cases(const std::string& path) {
     Case k;
     k.name = cell[0];
     k.kind = cell[1];
-    double* v[] = {&k.d1, &k.d2, &k.vx, &k.vz, &k.w1, &k.b, &k.e_t, &k.omega, &k.angle, &k.energy, &k.t_contact};
+    double* v[] = {&k.d1,  &k.d2,    &k.vx,    &k.vz,     &k.w1,       &k.b,
+                   &k.e_t, &k.omega, &k.angle, &k.energy, &k.t_contact};
     for (int j = 0; j < 11; ++j) *v[j] = std::stod(cell[static_cast<std::size_t>(j) + 2]);
     cases.push_back(k);
   }
@@ -55,7 +56,8 @@ inline std::vector<Case> read_cases(const std::string& path) {
 // A case seen in a mirror (a wall case mirrored in x, a pair case in z): the spins and the
 // tangential velocities change sign, e_t and the energy do not.
 inline Case mirrored(Case c) {
-  if (c.kind == "wall") c.vx = -c.vx;
+  if (c.kind == "wall")
+    c.vx = -c.vx;
   else {
     c.vz = -c.vz;
     c.b = -c.b;

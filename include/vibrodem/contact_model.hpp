@@ -72,8 +72,8 @@ struct LinearSpringDashpot {
   bool onset_touch = true;  // ContactOnset::kTouch
 
   static LinearSpringDashpot from(const ContactParams& p) noexcept {
-    return {p.k_n, p.k_t, p.gamma_n, p.gamma_t, p.mu, p.clamp_normal,
-            p.onset == ContactOnset::kTouch};
+    return {
+        p.k_n, p.k_t, p.gamma_n, p.gamma_t, p.mu, p.clamp_normal, p.onset == ContactOnset::kTouch};
   }
 
   double normal_at(double delta, const ContactGeometry& g) const noexcept {

@@ -25,7 +25,8 @@ std::vector<Case> cases() {
 }
 
 // Where the touch falls within a step: the start, eight spread phases and just before the end.
-const double kPhases[] = {0.0, 0.0625, 0.1875, 0.3125, 0.4375, 0.5625, 0.6875, 0.8125, 0.9375, 0.999};
+const double kPhases[] = {0.0,    0.0625, 0.1875, 0.3125, 0.4375,
+                          0.5625, 0.6875, 0.8125, 0.9375, 0.999};
 
 double rel(double value, double reference) { return std::fabs(value / reference - 1.0); }
 
@@ -41,10 +42,10 @@ TEST(ObliqueImpact, DefaultStepWithinOnePercentAtEveryPhase) {
     for (double phase : kPhases) {
       const auto r = oblique::run(c, 50, ContactOnset::kTouch, phase);
       ASSERT_TRUE(r.ended) << c.name;
-      EXPECT_LT(rel(r.e_t, c.e_t), 0.01) << c.name << " phase " << phase << ": e_t " << r.e_t
-                                         << ", reference " << c.e_t;
-      EXPECT_LT(rel(r.omega, c.omega), 0.01) << c.name << " phase " << phase << ": omega' "
-                                             << r.omega << ", reference " << c.omega;
+      EXPECT_LT(rel(r.e_t, c.e_t), 0.01)
+          << c.name << " phase " << phase << ": e_t " << r.e_t << ", reference " << c.e_t;
+      EXPECT_LT(rel(r.omega, c.omega), 0.01)
+          << c.name << " phase " << phase << ": omega' " << r.omega << ", reference " << c.omega;
       EXPECT_NEAR(r.angle, c.angle, 0.2) << c.name << " phase " << phase;
       EXPECT_LE(r.energy, 1.0) << c.name << " phase " << phase;
       EXPECT_NEAR(r.energy, c.energy, 0.02 * c.energy) << c.name << " phase " << phase;
@@ -96,11 +97,12 @@ TEST(ObliqueImpact, MirrorImageIsBitwise) {
         const auto b = oblique::run(oblique::mirrored(c), 50, onset, phase);
         const bool wall = c.kind == "wall";
         // (a wall case has no disk 2: its entries stay 0 on both sides)
-        const double mirror_a[] = {wall ? -a.vx1 : a.vx1, wall ? a.vz1 : -a.vz1, -a.w1,
-                                   wall ? 0.0 : a.vx2,    wall ? 0.0 : -a.vz2,   wall ? 0.0 : -a.w2,
-                                   a.e_t, a.energy};
-        const double got[] = {b.vx1, b.vz1, b.w1, wall ? 0.0 : b.vx2, wall ? 0.0 : b.vz2,
-                              wall ? 0.0 : b.w2, b.e_t, b.energy};
+        const double mirror_a[] = {
+            wall ? -a.vx1 : a.vx1, wall ? a.vz1 : -a.vz1, -a.w1, wall ? 0.0 : a.vx2,
+            wall ? 0.0 : -a.vz2,   wall ? 0.0 : -a.w2,    a.e_t, a.energy};
+        const double got[] = {
+            b.vx1, b.vz1,   b.w1, wall ? 0.0 : b.vx2, wall ? 0.0 : b.vz2, wall ? 0.0 : b.w2,
+            b.e_t, b.energy};
         EXPECT_EQ(std::memcmp(mirror_a, got, sizeof got), 0) << c.name << " phase " << phase;
       }
 }

@@ -1,11 +1,12 @@
-// LinearSpringDashpot::evaluate against forces worked out by hand (include/vibrodem/contact_model.hpp).
-#include "vibrodem/contact_model.hpp"
-
+// LinearSpringDashpot::evaluate against forces worked out by hand
+// (include/vibrodem/contact_model.hpp).
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <cstring>
 #include <random>
+
+#include "vibrodem/contact_model.hpp"
 
 namespace vibrodem {
 namespace {
@@ -33,7 +34,8 @@ ContactGeometry geometry(double delta, double v_n, double v_t, double m_eff = 0.
 
 // Hand values are exact to a few ulps; 1e-12 relative covers the rounding of the products.
 constexpr double kRel = 1e-12;
-#define EXPECT_REL(actual, expected) EXPECT_NEAR(actual, expected, kRel * std::fabs(expected) + 1e-300)
+#define EXPECT_REL(actual, expected) \
+  EXPECT_NEAR(actual, expected, kRel* std::fabs(expected) + 1e-300)
 
 TEST(LinearSpringDashpot, FromCopiesParameters) {
   ContactParams p;
@@ -51,7 +53,7 @@ TEST(LinearSpringDashpot, FromCopiesParameters) {
   EXPECT_EQ(m.mu, 0.25);
   EXPECT_TRUE(m.clamp_normal);
   EXPECT_FALSE(paper_model().clamp_normal);  // the paper's default: damping included, unclamped
-  EXPECT_TRUE(touch_model().onset_touch);     // the default onset
+  EXPECT_TRUE(touch_model().onset_touch);    // the default onset
   p.onset = ContactOnset::kStep;
   EXPECT_FALSE(LinearSpringDashpot::from(p).onset_touch);
 }
@@ -186,7 +188,8 @@ TEST(LinearSpringDashpot, StepOnsetGivesTheClassicBits) {
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   const LinearSpringDashpot m = paper_model();
   for (int k = 0; k < 100000; ++k) {
-    const ContactGeometry g = geometry(1e-3 * (1.0 + u(rng)), 2.0 * u(rng), 3.0 * u(rng), 0.5 + 0.4 * u(rng));
+    const ContactGeometry g =
+        geometry(1e-3 * (1.0 + u(rng)), 2.0 * u(rng), 3.0 * u(rng), 0.5 + 0.4 * u(rng));
     const double xi0 = k % 3 == 0 ? 0.0 : 1e-2 * u(rng);
     double xi_a = xi0, xi_b = xi0;
     const ContactForce a = m.evaluate(g, xi_a, 4.4e-5);
