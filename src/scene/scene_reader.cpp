@@ -144,6 +144,8 @@ class Reader {
 void read_contact(const Reader& r, const std::string& table, ContactParams& c) {
   for (const ContactField& f : kContactFields) r.read(table + "." + f.name, c.*f.member);
   r.read(table + ".clamp_normal", c.clamp_normal);
+  r.read_choice<ContactOnset>(table + ".onset", c.onset,
+                              {{"touch", ContactOnset::kTouch}, {"step", ContactOnset::kStep}});
 }
 
 void read_disks(const Reader& r, Scene& scene) {
