@@ -183,6 +183,7 @@ RunResult run_impl(const Scene& scene, const RunOptions& options, const Checkpoi
            : std::make_unique<Simulation>(scene, options.threads);
   Simulation& sim = *sim_owner;
   if (from) sim.load_state(from->engine);
+  const std::int64_t start_step = sim.step_count();  // the speed figures count this segment's steps only
   const Derived& d = sim.derived();
   const std::int64_t total =
       options.total_steps > 0 ? options.total_steps : (from ? from->run.total_steps : d.total_steps);
@@ -331,12 +332,15 @@ RunResult run_impl(const Scene& scene, const RunOptions& options, const Checkpoi
   if (writer) observers.finish(writer.get());  // profile and summary scalars into the file
 
   result.steps = sim.step_count();
+  result.segment_steps = result.steps - start_step;
+  result.total_wall_seconds = wall_before + result.wall_seconds;
   result.simulated_time = sim.time();
   result.threads = sim.threads();
   result.particles = sim.particles().size();
-  result.particle_steps_per_second =
-      result.wall_seconds > 0 ? result.steps * static_cast<double>(result.particles) / result.wall_seconds
-                              : 0.0;
+  const auto rate = [&](std::int64_t steps, double seconds) {
+    return seconds > 0 ? steps * static_cast<double>(result.particles) / seconds : 0.0;
+  };
+  result.particle_steps_per_second = rate(result.segment_steps, result.wall_seconds);
   result.kinetic_energy = sim.kinetic_energy();
   result.frames = writer ? writer->frames_written() : 0;
   result.neighbor_rebuilds = sim.rebuilds();
@@ -344,7 +348,8 @@ RunResult run_impl(const Scene& scene, const RunOptions& options, const Checkpoi
 
   nlohmann::ordered_json j;
   j["scene"] = scene.source;
-  j["steps"] = result.steps;
+  j["steps"] = result.steps;  // the run's step count, all segments together
+  j["segment_steps"] = result.segment_steps;  // this segment's (the speed figures count these)
   j["simulated_time"] = result.simulated_time;
   j["dt"] = d.dt;
   j["wall_seconds"] = result.wall_seconds;
@@ -378,7 +383,12 @@ RunResult run_impl(const Scene& scene, const RunOptions& options, const Checkpoi
     j["output_appended"] = result.appended;
   }
   j["segments"] = segments;
-  j["total_wall_seconds"] = wall_before + result.wall_seconds;
+  // All segments together (the lost work between a segment's last checkpoint and its stop
+  // is not counted: the checkpoint's wall time is the one carried on).
+  j["total_wall_seconds"] = result.total_wall_seconds;
+  const double total_rate = rate(result.steps, result.total_wall_seconds);
+  j["total_particle_steps_per_second"] = total_rate;
+  j["total_ns_per_particle_step"] = total_rate > 0 ? 1e9 / total_rate : 0.0;
   observers.summary(j);
   result.summary_json = j.dump(2);
   if (!options.summary.empty()) {

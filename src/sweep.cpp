@@ -562,10 +562,15 @@ void write_sweep_table(const Sweep& sweep, SweepReport& report) {
       if (plain.size() >= 2 && (plain[0] == '\'' || plain[0] == '"')) plain = plain.substr(1, plain.size() - 2);
       csv << "," << csv_field(plain);
     }
+    // A point resumed from a checkpoint: steps counts all its segments, so the wall time and
+    // speed are those of all segments too (older summaries have only the segment's).
+    auto total = [&](const Json& j, const char* all, const char* segment) {
+      return j.is_object() && j.contains(all) ? json_cell(j[all]) : field(j, segment);
+    };
     csv << "," << (ok ? "ok" : "failed") << "," << field(st, "exit_code") << "," << p.particles
         << "," << p.init << "," << field(s, "steps") << ","
-        << field(s, "wall_seconds") << "," << field(st, "elapsed_seconds") << ","
-        << field(s, "ns_per_particle_step") << "," << number(p.derived.gamma) << ","
+        << total(s, "total_wall_seconds", "wall_seconds") << "," << field(st, "elapsed_seconds") << ","
+        << total(s, "total_ns_per_particle_step", "ns_per_particle_step") << "," << number(p.derived.gamma) << ","
         << number(p.derived.k_m) << "," << number(p.derived.n_layers);
     const Json obs = s.is_object() && s.contains("observables") ? s["observables"] : Json();
     for (const std::string& o : observables) csv << "," << csv_field(field(obs, o.c_str()));

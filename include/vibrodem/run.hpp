@@ -20,12 +20,14 @@ struct RunOptions {
 };
 
 struct RunResult {
-  std::int64_t steps = 0;
+  std::int64_t steps = 0;          // the run's step count (after resume: all segments)
+  std::int64_t segment_steps = 0;  // steps taken by this call (= steps for a fresh run)
   double simulated_time = 0.0;
-  double wall_seconds = 0.0;
+  double wall_seconds = 0.0;       // time stepping in this call
+  double total_wall_seconds = 0.0; // all segments together
   int threads = 1;
   std::size_t particles = 0;
-  double particle_steps_per_second = 0.0;
+  double particle_steps_per_second = 0.0;  // segment_steps * particles / wall_seconds
   double kinetic_energy = 0.0;
   std::int64_t frames = 0;
   std::int64_t neighbor_rebuilds = 0;

@@ -14,8 +14,10 @@ namespace vibrodem::cli {
 
 int report_run(const RunResult& r, const RunOptions& options) {
   if (!options.quiet) {
-    std::fprintf(stderr, "vibrodem: %zu disks, %lld steps (t = %.4g), %d thread%s, %.3g s, %.1f ns per particle-step\n",
-                 r.particles, static_cast<long long>(r.steps), r.simulated_time, r.threads,
+    // The speed is this segment's: its own steps over its own wall time.
+    std::fprintf(stderr, "vibrodem: %zu disks, %lld steps (to step %lld, t = %.4g), %d thread%s, %.3g s, %.1f ns per particle-step\n",
+                 r.particles, static_cast<long long>(r.segment_steps), static_cast<long long>(r.steps),
+                 r.simulated_time, r.threads,
                  r.threads == 1 ? "" : "s", r.wall_seconds,
                  r.particle_steps_per_second > 0 ? 1e9 / r.particle_steps_per_second : 0.0);
     if (!r.output.empty())

@@ -55,4 +55,11 @@ rm "$point/summary.json"
 "${mpi[@]}" "$bin" sweep sweep.toml > run3.txt 2>&1
 grep -q '"resumed": true' "$point/status.json" || fail "the point was not resumed from its checkpoint"
 grep -q ',ok,' <(grep "$(basename "$point")" out/results.csv) || fail "resumed point not ok in the table"
+# Its row is consistent with itself: steps, wall time and speed all cover every segment.
+python3 - out/results.csv "$(basename "$point")" <<'PY' || fail "resumed point's speed in the table"
+import csv, sys, math
+row = next(r for r in csv.DictReader(open(sys.argv[1])) if r["point"] == sys.argv[2])
+ns, wall, steps, n = (float(row[k]) for k in ("ns_per_particle_step", "wall_seconds", "steps", "N"))
+assert ns > 0 and math.isclose(ns, 1e9 * wall / (steps * n), rel_tol=1e-6), row
+PY
 echo "test_mpi_sweep.sh: ok"

@@ -89,6 +89,20 @@ PY
 "$bin" resume run.ckpt.h5 --summary summary.json --threads 2 2> resume.txt \
   || fail "resume failed: $(cat resume.txt)"
 grep -q "in (continued) run.h5" resume.txt || fail "resume did not continue run.h5: $(cat resume.txt)"
+# The speed figures of a resumed segment: its own steps over its own wall time (issue 17);
+# the cumulative figures under total_*.
+"$py" - part1.json summary.json <<'PY' || fail "speed figures of the resumed segment"
+import json, sys, math
+p1, j = (json.load(open(f)) for f in sys.argv[1:3])
+n, seg = j["particles"], j["segment_steps"]
+assert seg == j["steps"] - j["resumed_at_step"] and 0 < seg < j["steps"], (seg, j["steps"])
+close = lambda a, b: math.isclose(a, b, rel_tol=1e-9)
+assert close(j["ns_per_particle_step"], 1e9 * j["wall_seconds"] / (seg * n)), j
+assert close(j["particle_steps_per_second"], seg * n / j["wall_seconds"]), j
+assert j["total_wall_seconds"] > j["wall_seconds"], j
+assert close(j["total_ns_per_particle_step"], 1e9 * j["total_wall_seconds"] / (j["steps"] * n)), j
+assert p1["segment_steps"] == p1["steps"] and close(p1["total_ns_per_particle_step"], p1["ns_per_particle_step"]), p1
+PY
 "$py" "$work/compare.py" "$work/straight/summary.json" summary.json "$work/straight/run.h5" run.h5 \
   || fail "resumed run differs from the uninterrupted one"
 
