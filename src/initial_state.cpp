@@ -44,8 +44,9 @@ std::vector<DiskSpec> fill_rows(std::vector<std::vector<DiskSpec>> rows, std::si
 std::vector<DiskSpec> crystal_a(const Scene& s) {
   const double d = s.particles.diameter, r = 0.5 * d, w = s.box.width;
   const double z0 = bottom_at_start(s) + r, row_gap = d * std::sqrt(3.0) / 2.0;
-  const auto full = static_cast<int>(std::floor(w / d + 1e-9));
-  const auto offset = static_cast<int>(std::floor(w / d - 0.5 + 1e-9));
+  const double room = w - 2.0 * s.particles.wall_gap;
+  const auto full = static_cast<int>(std::floor(room / d + 1e-9));
+  const auto offset = static_cast<int>(std::floor(room / d - 0.5 + 1e-9));
   const auto count = static_cast<std::size_t>(s.particles.count);
   std::vector<std::vector<DiskSpec>> rows;
   std::size_t placed = 0;
@@ -54,9 +55,10 @@ std::vector<DiskSpec> crystal_a(const Scene& s) {
     const int m = odd ? offset : full;
     if (m <= 0) break;
     std::vector<DiskSpec> row;
-    // Even rows are centred (touching both walls when Lx/d is whole); odd rows are
-    // shifted by a radius.
-    const double x0 = -0.5 * w + r + 0.5 * (w - d * full) + (odd ? r : 0.0);
+    // The lattice (even rows of `full`, odd ones of `offset` shifted by a radius) is centred:
+    // it touches both walls when Lx/d is whole and wall_gap = 0.
+    const double extent = std::max(d * full, d * offset + r);
+    const double x0 = -0.5 * w + r + 0.5 * (w - extent) + (odd ? r : 0.0);
     for (int c = 0; c < m; ++c) {
       DiskSpec disk;
       disk.x = x0 + c * d;
@@ -73,7 +75,8 @@ std::vector<DiskSpec> crystal_a(const Scene& s) {
 std::vector<DiskSpec> crystal_b(const Scene& s) {
   const double d = s.particles.diameter, r = 0.5 * d, w = s.box.width;
   const double col_gap = d * std::sqrt(3.0) / 2.0;
-  const int cols = 1 + static_cast<int>(std::floor((w - d) / col_gap + 1e-9));
+  const double room = w - 2.0 * s.particles.wall_gap;
+  const int cols = 1 + static_cast<int>(std::floor((room - d) / col_gap + 1e-9));
   const double gap = w - d - (cols - 1) * col_gap;  // split equally between the two walls
   const double z0 = bottom_at_start(s) + r;
   const auto count = static_cast<std::size_t>(s.particles.count);
@@ -95,6 +98,16 @@ std::vector<DiskSpec> crystal_b(const Scene& s) {
     }
   }
   return fill_rows(std::move(rows), count);
+}
+
+std::pair<double, double> crystal_side_gaps(const Scene& s) {
+  const std::vector<DiskSpec> disks = s.particles.init == InitKind::kCrystalB ? crystal_b(s) : crystal_a(s);
+  double left = s.box.width, right = s.box.width;
+  for (const auto& d : disks) {
+    left = std::min(left, std::max(0.0, d.x - 0.5 * d.diameter + 0.5 * s.box.width));
+    right = std::min(right, std::max(0.0, 0.5 * s.box.width - d.x - 0.5 * d.diameter));
+  }
+  return {left, right};
 }
 
 std::vector<DiskSpec> random_pour(const Scene& s, double& pour_height) {

@@ -1,6 +1,8 @@
 // Scene parsing (TOML + --set overrides), validation with file:line messages, and derived quantities.
 #include "vibrodem/scene.hpp"
 
+#include "vibrodem/initial_state.hpp"
+
 #include <toml++/toml.h>
 
 #include <algorithm>
@@ -67,6 +69,8 @@ constexpr KeyInfo kKeys[] = {
     {"particles.pour_height", KeyKind::kLeaf},
     {"particles.settle_speed", KeyKind::kLeaf},
     {"particles.tracers", KeyKind::kLeaf},
+    {"particles.wall_gap", KeyKind::kLeaf},
+    {"particles.allow_locked_crystal", KeyKind::kLeaf},
     {"particles.disk", KeyKind::kTableArray},
     {"particles.disk.x", KeyKind::kLeaf},
     {"particles.disk.z", KeyKind::kLeaf},
@@ -493,6 +497,8 @@ void read_scene(const toml::table& root, const Locator& where, Scene& scene) {
   r.read("particles.pour_height", p.pour_height);
   r.read("particles.settle_speed", p.settle_speed);
   r.read("particles.tracers", p.tracers);
+  r.read("particles.wall_gap", p.wall_gap);
+  r.read("particles.allow_locked_crystal", p.allow_locked_crystal);
   read_disks(r, scene);
   if (p.init == InitKind::kList) {
     if (p.disks.empty()) {
@@ -690,6 +696,9 @@ void check_ranges(const Scene& s, const Checker& c) {
   c.positive("particles.density", p.density);
   c.non_negative("particles.pour_height", p.pour_height);
   c.positive("particles.settle_speed", p.settle_speed);
+  c.non_negative("particles.wall_gap", p.wall_gap);
+  c.require(p.wall_gap == 0 || 2 * p.wall_gap <= s.box.width - p.diameter, "particles.wall_gap", p.wall_gap,
+            "leaves no room for a disk between the gaps (width - 2 wall_gap < diameter)");
   c.require(p.tracers >= -1, "particles.tracers", p.tracers, "must be >= 0 (or -1: the row nearest mid-bed)");
   for (std::size_t i = 0; i < p.disks.size(); ++i) {
     const std::string item = "particles.disk[" + std::to_string(i) + "]";
@@ -818,9 +827,10 @@ void check_fit(const Scene& s, const Checker& c) {
   const double room = s.box.height - 2 * s.drive.amplitude;  // height left by the drive
   const double row = d * std::sqrt(3.0) / 2;
   const std::string room_text = "height - 2 amplitude = " + fmt(room);
+  const double width = s.box.width - 2 * p.wall_gap;  // the crystals' room
   if (p.init == InitKind::kCrystalA) {
-    const auto wide = static_cast<std::int64_t>(std::floor(s.box.width / d + kGeometryTolerance));
-    const auto narrow = static_cast<std::int64_t>(std::floor(s.box.width / d - 0.5 + kGeometryTolerance));
+    const auto wide = static_cast<std::int64_t>(std::floor(width / d + kGeometryTolerance));
+    const auto narrow = static_cast<std::int64_t>(std::floor(width / d - 0.5 + kGeometryTolerance));
     const auto rows = static_cast<std::int64_t>(std::floor((room - d) / row + kGeometryTolerance)) + 1;
     const std::int64_t capacity = (rows + 1) / 2 * wide + rows / 2 * narrow;
     c.require(p.count <= capacity, "particles.count", p.count,
@@ -828,7 +838,7 @@ void check_fit(const Scene& s, const Checker& c) {
                   std::to_string(rows) + " rows of " + std::to_string(wide) + "/" + std::to_string(narrow) +
                   " in " + room_text + ")");
   } else if (p.init == InitKind::kCrystalB) {
-    const auto columns = static_cast<std::int64_t>(std::floor((s.box.width - d) / row + kGeometryTolerance)) + 1;
+    const auto columns = static_cast<std::int64_t>(std::floor((width - d) / row + kGeometryTolerance)) + 1;
     const auto tall = static_cast<std::int64_t>(std::floor(room / d + kGeometryTolerance));
     const auto short_ = static_cast<std::int64_t>(std::floor(room / d - 0.5 + kGeometryTolerance));
     const std::int64_t capacity = (columns + 1) / 2 * tall + columns / 2 * short_;
@@ -842,6 +852,26 @@ void check_fit(const Scene& s, const Checker& c) {
               "more disks than fit: area fraction N pi d^2/4 / (width (height - 2 amplitude)) = " +
                   fmt(fraction) + " exceeds " + fmt(kMaxRandomFraction));
   }
+}
+
+// The start-up trap (docs/lammps.md): a crystal spanning the box exactly, in a driven box with
+// static frictional side walls, is held at its sides while the plate pushes it: it is squeezed
+// (overlaps ~0.013 d), breaks and flies up to the lid in the first periods.
+void check_locked_crystal(const Scene& s, const Checker& c) {
+  const Scene::Particles& p = s.particles;
+  if (p.init != InitKind::kCrystalA && p.init != InitKind::kCrystalB) return;
+  if (p.allow_locked_crystal || s.drive.move_side_walls || s.wall.mu <= 0) return;
+  if (s.drive.amplitude <= 0 && s.drive.gamma <= 0) return;
+  const auto [left, right] = crystal_side_gaps(s);
+  const double touching = kLockedCrystalGap * p.diameter;
+  if (left < touching && right < touching)
+    fail(c.where().at("particles.init", "\"" + init_name(p.init) + "\""),
+            "the crystal touches both side walls (gaps " + fmt(left) + " and " + fmt(right) +
+                " < " + fmt(touching) + "), which are static (drive.move_side_walls = false) and "
+                "frictional (wall.mu = " + fmt(s.wall.mu) + "): the plate squeezes the locked crystal "
+                "and it breaks up violently in the first periods; leave a gap "
+                "(particles.wall_gap = 0.05), move the side walls, or set "
+                "particles.allow_locked_crystal = true to run it anyway");
 }
 
 void check_physics(const Scene& s, const Checker& c) {
@@ -903,6 +933,7 @@ void check_physics(const Scene& s, const Checker& c) {
     check_list(s, c);
   } else {
     check_fit(s, c);
+    check_locked_crystal(s, c);
   }
   c.require(s.particles.tracers <= s.particles.count, "particles.tracers", s.particles.tracers,
             "more tracers than disks (particles.count = " + std::to_string(s.particles.count) + ")");

@@ -1,6 +1,7 @@
 // Initial states of SPEC.md: hexagonal crystals A and B, a settled random pour, an explicit list.
 #pragma once
 
+#include <utility>
 #include <vector>
 
 #include "vibrodem/scene.hpp"
@@ -11,15 +12,21 @@ namespace vibrodem {
 // Random pours are settled under gravity here (threads used for that run).
 std::vector<DiskSpec> make_initial_disks(const Scene& scene, int threads = 1);
 
-// Crystal orientation A: close-packed rows horizontal, rows of floor(Lx/d) touching
-// disks alternating with offset rows of floor(Lx/d - 1/2), resting on the bottom.
+// Crystal orientation A: close-packed rows horizontal, rows of floor(W/d) touching
+// disks alternating with offset rows of floor(W/d - 1/2), resting on the bottom, with
+// W = Lx - 2 particles.wall_gap; the rows are centred.
 std::vector<DiskSpec> crystal_a(const Scene& scene);
-// Crystal orientation B: close-packed columns vertical, sqrt(3)/2 d apart; the gap
-// left over at the side walls (Lx - d - (n_cols - 1) sqrt(3)/2 d) is split equally.
+// Crystal orientation B: close-packed columns vertical, sqrt(3)/2 d apart, as many as fit
+// in W = Lx - 2 particles.wall_gap; the gap left over at the side walls
+// (Lx - d - (n_cols - 1) sqrt(3)/2 d) is split equally.
 std::vector<DiskSpec> crystal_b(const Scene& scene);
 // Random sequential placement without overlap in a pour region of the box's width
 // (taller than the box when needed); not yet settled.
 std::vector<DiskSpec> random_pour(const Scene& scene, double& pour_height);
+// Gaps between the crystal of the scene (crystal-a or crystal-b) and the left and right
+// side walls; below kLockedCrystalGap diameters the crystal counts as touching a wall.
+std::pair<double, double> crystal_side_gaps(const Scene& scene);
+inline constexpr double kLockedCrystalGap = 0.01;
 // Lets disks fall in a static box until max |v| < scene.particles.settle_speed.
 std::vector<DiskSpec> settle(const Scene& scene, std::vector<DiskSpec> disks, double pour_height,
                              int threads);

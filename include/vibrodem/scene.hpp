@@ -70,6 +70,12 @@ struct Scene {
     double pour_height = 0.0;     // random: height of the pour region (0 = chosen automatically)
     double settle_speed = 1e-3;   // random: at rest when max |v| < settle_speed [sqrt(g sigma)]
     int tracers = -1;             // -1: the disks of the row nearest mid-bed
+    // Crystals: at least this gap between the lattice and each side wall [sigma] (the rows
+    // hold as many disks as fit in width - 2 wall_gap, centred).
+    double wall_gap = 0.0;
+    // A crystal touching both static, frictional side walls of a driven box is refused
+    // (the start-up trap, docs/lammps.md) unless this is set.
+    bool allow_locked_crystal = false;
   } particles;
 
   struct Time {
