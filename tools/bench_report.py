@@ -2,13 +2,16 @@
 """Markdown report (and a plot) from a vibrodem_bench JSON file.
 
     bench_report.py bench.json [--machine machine.txt] [--out report.md] [--plot ns.png]
+                    [--lammps lammps/results.json]
 
 Reads Google Benchmark JSON with aggregates (median, min, max, ... over repetitions, as
 tools/run_bench.sh writes it) or plain repetitions (aggregated here). Tables:
 headline ns per particle-step (BM_StepPhases) by N x threads x initial state against the
 LAMMPS figures of PERF_NOTES.md, the whole-period check (BM_StepPeriod), the cost over the
 drive cycle (BM_PhaseProfile), the targets of the speed issue, the leave-out rows, replicas,
-the two passes on their own, neighbour list, history, memory.
+the two passes on their own, neighbour list, history, memory; with --lammps (tools/run_bench.sh
+passes it when LAMMPS is installed) the speed of LAMMPS and vibrodem measured in the same
+run by `tools/lammps_compare.sh speed`.
 """
 import argparse
 import json
@@ -407,7 +410,7 @@ def report(context, rows, machine_text):
     return "\n".join(out) + "\n", headline
 
 
-def plot(headline, path):
+def plot(headline, path, measured=None):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -423,6 +426,12 @@ def plot(headline, path):
     for threads, ref in LAMMPS.items():
         ax.plot(sorted(ref), [ref[n] for n in sorted(ref)], color=colors[threads], marker="x",
                 linestyle=":", alpha=0.6, label=f"LAMMPS {threads} thread(s)")
+    if measured and measured.get("speed"):
+        rows = measured["speed"]
+        ax.plot([r["N"] for r in rows], [r["lammps_median"] for r in rows], color="black", marker="s",
+                linestyle="-", label="LAMMPS 1 thread, this run")
+        ax.plot([r["N"] for r in rows], [r["vibrodem_median"] for r in rows], color="gray", marker="s",
+                linestyle="-", label="vibrodem 1 thread beside it")
     ax.set_xlabel("N (disks)")
     ax.set_ylabel("ns per particle-step (median, min–max)")
     ax.set_yscale("log")
@@ -439,6 +448,7 @@ def main():
     ap.add_argument("--machine", help="machine.txt written by tools/run_bench.sh")
     ap.add_argument("--out", help="report.md (default: stdout)")
     ap.add_argument("--plot", help="PNG of ns per particle-step against N")
+    ap.add_argument("--lammps", help="results.json of tools/lammps_compare.sh speed (LAMMPS rows)")
     a = ap.parse_args()
     context, rows = load(a.json)
     machine = ""
@@ -449,13 +459,26 @@ def main():
         except OSError as e:
             print(f"bench_report.py: {e}", file=sys.stderr)
     text, headline = report(context, rows, machine)
+    measured = None
+    if a.lammps:
+        # LAMMPS rows of this machine and run (tools/lammps_compare.py speed): its report section.
+        try:
+            with open(a.lammps) as f:
+                measured = json.load(f)
+            with open(a.lammps.replace("results.json", "report.md")) as f:
+                section = f.read().split("\n## ", 1)
+            if len(section) > 1:
+                text += f"\n## LAMMPS in the same run\n\n{measured.get('lammps', 'LAMMPS')}.\n\n## {section[1]}"
+        except (OSError, ValueError) as e:
+            print(f"bench_report.py: --lammps: {e}", file=sys.stderr)
+            measured = None
     if a.out:
         with open(a.out, "w") as f:
             f.write(text)
     else:
         sys.stdout.write(text)
     if a.plot and headline:
-        plot(headline, a.plot)
+        plot(headline, a.plot, measured)
 
 
 if __name__ == "__main__":

@@ -7,6 +7,8 @@
 # Environment: BENCH_REPETITIONS (default 5); VIBRODEM_BENCH_CACHE (default
 # <build>/bench_cache: warmed-up beds kept between runs, "off" to warm up afresh);
 # BENCH_BUILD_DIR=DIR to skip the build and use an existing release build tree.
+# With LAMMPS installed, OUTDIR/lammps holds `tools/lammps_compare.sh speed` (both codes on one
+# thread, interleaved, N = 200, 400, 1600; about a minute) and the report gains its rows.
 # About 5 minutes on 2 busy vCPUs once the cache is filled; the first run adds the warm-up
 # (1.5 periods per N and initial state) and the random pours: about 6 minutes more.
 set -euo pipefail
@@ -47,7 +49,13 @@ start=$(date +%s)
 echo "load after: $(cut -d' ' -f1-3 /proc/loadavg)" >> "$out/machine.txt"
 echo "suite seconds: $(( $(date +%s) - start ))" >> "$out/machine.txt"
 
+# LAMMPS rows when LAMMPS is installed (no install here): both codes, same run, interleaved.
+lammps=()
+if LAMMPS_NO_INSTALL=1 bash "$root/tools/lammps_compare.sh" find | grep -qv SKIP; then
+  VIBRODEM_BINARY=$bindir/vibrodem LAMMPS_NO_INSTALL=1 bash "$root/tools/lammps_compare.sh" speed \
+    --out "$out/lammps" > /dev/null && lammps=(--lammps "$out/lammps/results.json")
+fi
 py=$(bash "$root/tools/vibrodem_python.sh")
 "$py" "$root/tools/bench_report.py" "$out/bench.json" --machine "$out/machine.txt" \
-  --out "$out/report.md" --plot "$out/ns_per_particle_step.png"
+  --out "$out/report.md" --plot "$out/ns_per_particle_step.png" "${lammps[@]+"${lammps[@]}"}"
 echo "run_bench.sh: report in $out/report.md" >&2

@@ -6,6 +6,7 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 
+#include "export_commands.hpp"
 #include "long_run_commands.hpp"
 #include "sweep_commands.hpp"
 #include "vibrodem/run.hpp"
@@ -70,6 +71,7 @@ int main(int argc, char** argv) {
 
   const vibrodem::cli::SweepCommands sweep_commands(app);
   const vibrodem::cli::LongRunCommands long_run_commands(app);  // resume, features, MPI sweep
+  const vibrodem::cli::ExportCommands export_commands(app);      // export --format ...
 
   try {
     app.parse(argc, argv);
@@ -78,6 +80,7 @@ int main(int argc, char** argv) {
   }
   if (long_run_commands.selected()) return long_run_commands.run();
   if (sweep_commands.selected()) return sweep_commands.run();
+  if (export_commands.selected()) return export_commands.run();
   try {
     const vibrodem::Scene scene = vibrodem::load_scene(scene_path, sets);
     if (*info) return cmd_info(scene);
