@@ -33,14 +33,21 @@ import numpy as np
 PI = math.pi
 
 
-def run(cmd, cwd=None, log=None):
+class Failed(Exception):
+    pass
+
+
+def run(cmd, cwd=None, log=None, fatal=True):
     t = time.time()
     r = subprocess.run(cmd, cwd=cwd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     if log:
         with open(log, "w") as f:
             f.write(r.stdout)
     if r.returncode != 0:
-        sys.exit(f"lammps_compare: failed ({r.returncode}): {' '.join(cmd)}\n{r.stdout[-3000:]}")
+        msg = f"lammps_compare: failed ({r.returncode}): {' '.join(cmd)}\n{r.stdout[-3000:]}"
+        if not fatal:
+            raise Failed(r.stdout.strip().split("\n")[-1])
+        sys.exit(msg)
     return r.stdout, time.time() - t
 
 
@@ -108,7 +115,8 @@ def bed(args):
     for gamma in args.gammas:
         sets = [f"drive.gamma={gamma}", "drive.phase=-1.5707963267948966", "drive.ramp_periods=0",
                 f"drive.move_side_walls={'true' if args.move_side_walls else 'false'}",
-                f"particles.count={args.n}", "particles.init='random'", f"time.periods={args.periods}",
+                f"particles.count={args.n}", "particles.init='random'", "particles.settle_speed=3e-3",
+                f"time.periods={args.periods}",
                 "output.frames_per_period=1"] + args.set
         base = os.path.join(args.out, "base.toml")
         open(base, "w").write("# tools/lammps_compare.py: the shared scene; the rest is --set\n")
@@ -126,8 +134,14 @@ def bed(args):
             open(scene, "w").write("# tools/lammps_compare.py bed: see overrides.txt\n")
             open(os.path.join(wd, "overrides.txt"), "w").write("\n".join(s) + "\n")
             setargs = [a for x in s for a in ("--set", x)]
-            run([args.vibrodem, "export", scene, "--format", "lammps-input", "-o", os.path.join(wd, "lammps"),
-                 "--threads", "1", "--dump-every", str(every)] + setargs, log=os.path.join(wd, "export.txt"))
+            try:
+                run([args.vibrodem, "export", scene, "--format", "lammps-input", "-o", os.path.join(wd, "lammps"),
+                     "--threads", "1", "--dump-every", str(every)] + setargs, log=os.path.join(wd, "export.txt"),
+                    fatal=False)
+            except Failed as e:  # e.g. a pour that does not settle: that seed is left out, and said so
+                args.skipped.append(f"Γ = {gamma:g}, seed {seed}: {e}")
+                print(f"  Gamma {gamma:g} seed {seed}: skipped: {e}", file=sys.stderr)
+                continue
 
             def vibro():
                 run([args.vibrodem, "run", scene, "--threads", "1", "--quiet", "--summary",
@@ -217,6 +231,8 @@ def report_bed(args, results):
          f"the first {args.transient:g} skipped, {args.phases} phases", ""]
     if args.set:
         L += ["Extra settings: `" + " ".join(args.set) + "`", ""]
+    if args.skipped:
+        L += ["Left out: " + "; ".join(args.skipped), ""]
     for r in results:
         L += [f"### Γ = {r['gamma']:g} (A = {r['amplitude']:.4g}, dt = {r['dt']:.6g}, "
               f"{r['steps_per_period']} steps per period)", "",
@@ -393,6 +409,7 @@ def main():
     ap.add_argument("--repeats", type=int, default=3, help="speed: runs of each code per N")
     ap.add_argument("--wall-kt", type=lambda s: [float(x) for x in s.split(",")], default=[1e4, 1e5])
     args = ap.parse_args()
+    args.skipped = []
     if args.periods is None:
         args.periods = 0.25 if args.what == "speed" else 6.0
     os.makedirs(args.out, exist_ok=True)
