@@ -27,6 +27,11 @@ namespace {
 using driver::FramePlan;
 using driver::StopSignals;
 
+// Particle-steps per second of `steps` steps of `particles` disks in `seconds` (0 without time).
+double particle_rate(std::int64_t steps, std::size_t particles, double seconds) {
+  return seconds > 0 ? steps * static_cast<double>(particles) / seconds : 0.0;
+}
+
 // One segment of a run (from t = 0, or from a checkpoint): the engine, its outputs and the
 // counters of the time loop.
 class RunLoop {
@@ -68,6 +73,7 @@ class RunLoop {
   std::optional<Progress> progress_;
   double setup_seconds_ = 0.0, t0_ = 0.0, wall_before_ = 0.0;
   std::int64_t segments_ = 1;
+  std::int64_t start_step_ = 0;  // the speed figures count this segment's steps only
   // The step of the last checkpoint written (the state after every output due at that step).
   std::int64_t checkpoint_step_ = -1;
 };
@@ -82,6 +88,7 @@ RunLoop::RunLoop(const Scene& scene, const RunOptions& options, const Checkpoint
   sim_ = from ? std::make_unique<Simulation>(scene, disks_of(from->engine), options.threads)
               : std::make_unique<Simulation>(scene, options.threads);
   if (from) sim_->load_state(from->engine);
+  start_step_ = sim_->step_count();
   plan_outputs();
   open_output();
   guard_.emplace(*sim_, scene.safety.max_energy_growth);
@@ -234,12 +241,12 @@ void RunLoop::stop_on_error(const SimulationError& e) {
 void RunLoop::fill_result() {
   const Simulation& sim = *sim_;
   result_.steps = sim.step_count();
+  result_.segment_steps = result_.steps - start_step_;
+  result_.total_wall_seconds = wall_before_ + result_.wall_seconds;
   result_.simulated_time = sim.time();
   result_.threads = sim.threads();
   result_.particles = sim.particles().size();
-  result_.particle_steps_per_second =
-      result_.wall_seconds > 0 ? result_.steps * static_cast<double>(result_.particles) / result_.wall_seconds
-                               : 0.0;
+  result_.particle_steps_per_second = particle_rate(result_.segment_steps, result_.particles, result_.wall_seconds);
   result_.kinetic_energy = sim.kinetic_energy();
   result_.frames = writer_ ? writer_->frames_written() : 0;
   result_.neighbor_rebuilds = sim.rebuilds();
@@ -250,7 +257,8 @@ nlohmann::ordered_json RunLoop::summary() const {
   const RunResult& r = result_;
   nlohmann::ordered_json j;
   j["scene"] = scene_.source;
-  j["steps"] = r.steps;
+  j["steps"] = r.steps;  // the run's step count, all segments together
+  j["segment_steps"] = r.segment_steps;  // this segment's (the speed figures count these)
   j["simulated_time"] = r.simulated_time;
   j["dt"] = d_->dt;
   j["wall_seconds"] = r.wall_seconds;
@@ -283,7 +291,12 @@ nlohmann::ordered_json RunLoop::summary() const {
     j["output_appended"] = r.appended;
   }
   j["segments"] = segments_;
-  j["total_wall_seconds"] = wall_before_ + r.wall_seconds;
+  // All segments together (the lost work between a segment's last checkpoint and its stop
+  // is not counted: the checkpoint's wall time is the one carried on).
+  j["total_wall_seconds"] = r.total_wall_seconds;
+  const double total_rate = particle_rate(r.steps, r.particles, r.total_wall_seconds);
+  j["total_particle_steps_per_second"] = total_rate;
+  j["total_ns_per_particle_step"] = total_rate > 0 ? 1e9 / total_rate : 0.0;
   observers_->summary(j);
   return j;
 }

@@ -215,6 +215,8 @@ void read_particles(const Reader& r, Scene& scene) {
   r.read("particles.pour_height", p.pour_height);
   r.read("particles.settle_speed", p.settle_speed);
   r.read("particles.tracers", p.tracers);
+  r.read("particles.wall_gap", p.wall_gap);
+  r.read("particles.allow_locked_crystal", p.allow_locked_crystal);
   read_disks(r, scene);
   if (p.init == InitKind::kList) {
     if (p.disks.empty()) {
