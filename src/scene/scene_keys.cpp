@@ -46,6 +46,8 @@ constexpr KeyInfo kKeys[] = {
     {"particles.pour_height", KeyKind::kLeaf, "random pour: height of the pour region (0 = automatic)"},
     {"particles.settle_speed", KeyKind::kLeaf, "random pour: at rest when max |v| is below this [sqrt(g sigma)]"},
     {"particles.tracers", KeyKind::kLeaf, "tracer disks (-1: the row nearest mid-bed)"},
+    {"particles.wall_gap", KeyKind::kLeaf, "crystals: at least this gap between the lattice and each side wall [sigma]"},
+    {"particles.allow_locked_crystal", KeyKind::kLeaf, "run a crystal touching both static frictional side walls of a driven box (the start-up trap)"},
     {"particles.disk", KeyKind::kTableArray, "init = \"list\": one table per disk"},
     {"particles.disk.x", KeyKind::kLeaf, "centre x [sigma] (required)"},
     {"particles.disk.z", KeyKind::kLeaf, "centre z [sigma] (required)"},
