@@ -38,6 +38,7 @@ endif()
 
 file(GLOB VIBRODEM_CORE_SOURCES CONFIGURE_DEPENDS
   ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/engine/*.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/io/*.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/observers/*.cpp)
 add_library(vibrodem_core ${VIBRODEM_CORE_SOURCES})

@@ -12,6 +12,7 @@
 #include <utility>
 
 #include "beds.hpp"
+#include "vibrodem/initial_state.hpp"
 
 #ifndef VIBRODEM_SOURCE_DIR
 #define VIBRODEM_SOURCE_DIR "."
@@ -113,7 +114,7 @@ DrivenBed warm_up(int n, Init init) {
 
   const double t0 = now_seconds();
   const Scene ramped = paper_scene(n, init, {"drive.ramp_periods=0.5"});
-  Simulation sim(ramped, 1);  // a random pour settles here
+  Simulation sim(ramped, make_initial_disks(ramped, 1), 1);  // a random pour settles here
   const double spp = bed.derived.steps_per_period;
   sim.advance(std::llround(0.5 * spp));
   const std::int64_t start = sim.step_count();
@@ -185,7 +186,7 @@ const StaticBed& static_bed(int n) {
   if (it != cache.end()) return it->second;
   StaticBed bed;
   bed.scene = paper_scene(n, kCrystal, {"drive.gamma=0"});
-  Simulation sim(bed.scene, 1);
+  Simulation sim(bed.scene, make_initial_disks(bed.scene, 1), 1);
   sim.advance(3000);  // the crystal sinks into its springs under its own weight
   bed.disks = disks_of(sim);
   return cache.emplace(n, std::move(bed)).first->second;

@@ -149,7 +149,7 @@ std::vector<DiskSpec> random_pour(const Scene& s, double& pour_height) {
 }
 
 std::vector<DiskSpec> settle(const Scene& s, std::vector<DiskSpec> disks, double pour_height,
-                             int threads) {
+                             int threads, const SettleCallback& progress) {
   // Settle in a static box tall enough for the pour, with its bottom where the real
   // bottom is at t = 0: first with springs up to 100x softer (up to 10x larger steps, the same
   // restitution, at most 15% overlap on landing), then with the real ones, each
@@ -174,7 +174,7 @@ std::vector<DiskSpec> settle(const Scene& s, std::vector<DiskSpec> disks, double
       // falling the whole pour height overlaps by at most 15% on landing (a
       // transient of the pour only: the second stage re-settles with the real springs).
       const double v_fall = std::sqrt(2.0 * std::max(s.gravity, 0.0) * pour_height);
-      const double m = s.particles.density * M_PI * s.particles.diameter * s.particles.diameter / 4.0;
+      const double m = disk_mass(s.particles.density, s.particles.diameter);
       const double k_needed = m * std::pow(v_fall / (0.15 * s.particles.diameter), 2.0);
       const double f = std::min(1.0, std::max(0.01, k_needed / s.contact.k_n));
       for (ContactParams* c : {&sc.contact, &sc.wall}) {
@@ -203,6 +203,7 @@ std::vector<DiskSpec> settle(const Scene& s, std::vector<DiskSpec> disks, double
       v_max = 0.0;
       for (std::size_t k = 0; k < p.size(); ++k)
         v_max = std::max(v_max, std::hypot(p.vx[k], p.vz[k]));
+      if (progress) progress(SettleProgress{stage, sim.time(), v_max});
       if (sim.time() > 1.0 && v_max < s.particles.settle_speed) break;
       // Once nothing is falling any more (after t_landed), rattlers and disks rolling on the
       // surface would keep the pour from coming to rest: halve every velocity
@@ -269,7 +270,8 @@ void mark_tracers(std::vector<DiskSpec>& disks, int count) {
   for (std::size_t k = 0; k < idx.size(); ++k) disks[idx[k]].tracer = k < static_cast<std::size_t>(count);
 }
 
-std::vector<DiskSpec> make_initial_disks(const Scene& s, int threads) {
+std::vector<DiskSpec> make_initial_disks(const Scene& s, int threads,
+                                         const SettleCallback& progress) {
   std::vector<DiskSpec> disks;
   bool explicit_tracers = false;
   switch (s.particles.init) {
@@ -282,7 +284,7 @@ std::vector<DiskSpec> make_initial_disks(const Scene& s, int threads) {
     case InitKind::kRandom: {
       double pour_height = 0.0;
       disks = random_pour(s, pour_height);
-      disks = settle(s, std::move(disks), pour_height, threads);
+      disks = settle(s, std::move(disks), pour_height, threads, progress);
       break;
     }
     case InitKind::kList:

@@ -4,7 +4,7 @@
 // that the kernel keeps (inside a batch of steps they are the state): (x, z) per slot,
 // and (vx, vz, omega, R) per slot. Building vectors from 16- and 32-byte loads of these records plus permutes is
 // much cheaper on these machines than hardware gathers from the separate columns
-// (PERF_NOTES.md). With AVX-512 (F, VL, BW, DQ) the loads and the compaction are
+// (docs/performance.md). With AVX-512 (F, VL, BW, DQ) the loads and the compaction are
 // written with intrinsics; otherwise a portable version computes the same quantities
 // from the same records.
 #pragma once
@@ -48,8 +48,8 @@ std::size_t pad(ContactBatch& b, std::size_t m) {
   const std::size_t m_pad = (m + ContactBatch::kLanes - 1) / ContactBatch::kLanes * ContactBatch::kLanes;
   for (std::size_t k = m; k < m_pad; ++k) {
     b.pair[k] = b.pair[m - 1];
-    b.a[k] = b.a[m - 1];
-    b.c[k] = b.c[m - 1];
+    b.first[k] = b.first[m - 1];
+    b.second[k] = b.second[m - 1];
     b.rx[k] = b.rx[m - 1];
     b.rz[k] = b.rz[m - 1];
     if constexpr (!kUniform) {
@@ -96,8 +96,8 @@ std::size_t touching_pairs(const PairColumns pc, const double* xz, std::size_t p
   // The batch's columns as plain pointers: stores through them cannot then be taken
   // to change the vectors' own data pointers, which would be reloaded for every store.
   std::int32_t* __restrict out_pair = b.pair.data();
-  std::int32_t* __restrict out_a = b.a.data();
-  std::int32_t* __restrict out_c = b.c.data();
+  std::int32_t* __restrict out_a = b.first.data();
+  std::int32_t* __restrict out_c = b.second.data();
   double* __restrict out_rx = b.rx.data();
   double* __restrict out_rz = b.rz.data();
   double* __restrict out_d = b.d.data();
@@ -165,8 +165,8 @@ template <bool kFriction>
 void relative_velocities(const double* vw, std::size_t m_pad, ContactBatch& b) {
   const __m512i lo = _mm512_setr_epi64(0, 4, 8, 12, 1, 5, 9, 13);
   const __m512i hi = _mm512_setr_epi64(2, 6, 10, 14, 3, 7, 11, 15);
-  const std::int32_t* __restrict in_a = b.a.data();
-  const std::int32_t* __restrict in_c = b.c.data();
+  const std::int32_t* __restrict in_a = b.first.data();
+  const std::int32_t* __restrict in_c = b.second.data();
   double* __restrict out_dvx = b.dvx.data();
   double* __restrict out_dvz = b.dvz.data();
   double* __restrict out_spin = b.spin.data();
@@ -233,8 +233,8 @@ std::size_t touching_pairs(const PairColumns pc, const double* xz, std::size_t p
     const auto p = static_cast<std::size_t>(pair[k]);
     const std::int32_t ia = first[p], ic = second[p];
     const auto a = static_cast<std::size_t>(ia), c = static_cast<std::size_t>(ic);
-    b.a[k] = ia;
-    b.c[k] = ic;
+    b.first[k] = ia;
+    b.second[k] = ic;
     b.rx[k] = xz[2 * a] - xz[2 * c];
     b.rz[k] = xz[2 * a + 1] - xz[2 * c + 1];
     if constexpr (!kUniform) {
@@ -254,8 +254,8 @@ std::size_t touching_pairs(const PairColumns pc, const double* xz, std::size_t p
 
 template <bool kFriction>
 void relative_velocities(const double* vw, std::size_t m_pad, ContactBatch& b) {
-  const std::int32_t* ia = b.a.data();
-  const std::int32_t* ic = b.c.data();
+  const std::int32_t* ia = b.first.data();
+  const std::int32_t* ic = b.second.data();
   double* dvx = b.dvx.data();
   double* dvz = b.dvz.data();
   double* spin = b.spin.data();

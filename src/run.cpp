@@ -15,6 +15,7 @@
 #include <nlohmann/json.hpp>
 
 #include "vibrodem/io/checkpoint.hpp"
+#include "vibrodem/initial_state.hpp"
 #include "vibrodem/io/h5md_writer.hpp"
 #include "vibrodem/observers/observer_set.hpp"
 #include "vibrodem/safety.hpp"
@@ -180,7 +181,8 @@ RunResult run_impl(const Scene& scene, const RunOptions& options, const Checkpoi
   // load_state then overwrites every bit of the engine.
   std::unique_ptr<Simulation> sim_owner =
       from ? std::make_unique<Simulation>(scene, disks_of(from->engine), options.threads)
-           : std::make_unique<Simulation>(scene, options.threads);
+           : std::make_unique<Simulation>(scene, make_initial_disks(scene, options.threads),
+                                          options.threads);
   Simulation& sim = *sim_owner;
   if (from) sim.load_state(from->engine);
   const Derived& d = sim.derived();

@@ -1,6 +1,7 @@
 // ContactBatch: the touching pairs of one band in one time step, gathered into contiguous
 // columns so that the contact law runs lane-parallel without indexed loads
-// (src/pair_gather.hpp fills it; Simulation::pair_forces evaluates and scatters it).
+// (src/pair_gather.hpp fills it; the pair pass, src/engine/pair_pass.cpp, evaluates and
+// scatters it).
 #pragma once
 
 #include <array>
@@ -15,12 +16,12 @@ struct ContactBatch {
   static constexpr std::size_t kLanes = 8;
 
   std::vector<std::uint8_t> touch;  // per pair of the band: 1 where it touches (portable path)
-  std::vector<std::int32_t> pair, a, c;  // list index and the two storage slots
-  std::vector<double> rx, rz;            // r_a - r_c
+  std::vector<std::int32_t> pair, first, second;  // list index and the two disks' slots
+  std::vector<double> rx, rz;                     // r_a - r_c
   std::vector<double> d, m_eff, r_a, r_c;
-  std::vector<double> spring;            // tangential spring valid for this step (else 0)
-  std::vector<double> dvx, dvz;          // v_a - v_c
-  std::vector<double> spin;              // R_a w_a + R_c w_c
+  std::vector<double> spring;    // tangential spring valid for this step (else 0)
+  std::vector<double> dvx, dvz;  // v_a - v_c
+  std::vector<double> spin;      // R_a w_a + R_c w_c
   // Results: force on the first disk (x, z), torques R_a f_t and R_c f_t, new spring,
   // and the overlap where it breaks safety.max_overlap (else 0).
   std::vector<double> px, pz, ta, tc, spring_new, overlap;
@@ -45,10 +46,10 @@ struct ContactBatch {
   }
 
  private:
-  std::array<std::vector<std::int32_t>*, 3> int_columns() { return {&pair, &a, &c}; }
+  std::array<std::vector<std::int32_t>*, 3> int_columns() { return {&pair, &first, &second}; }
   std::array<std::vector<double>*, 16> double_columns() {
-    return {&rx, &rz, &d,   &m_eff, &r_a, &r_c,        &spring, &dvx,
-            &dvz, &spin, &px, &pz,   &ta,  &tc, &spring_new, &overlap};
+    return {&rx,  &rz,   &d,  &m_eff, &r_a, &r_c, &spring,     &dvx,
+            &dvz, &spin, &px, &pz,    &ta,  &tc,  &spring_new, &overlap};
   }
 };
 

@@ -1,4 +1,5 @@
-// ContactHistory: tangential springs kept across neighbour-list rebuilds, in per-thread shards keyed by original ids.
+// ContactHistory: tangential springs kept across neighbour-list rebuilds, in shards of flat hash
+// maps keyed by original ids.
 #pragma once
 
 #include <cstdint>
@@ -19,7 +20,7 @@ class HistoryShard {
  public:
   void clear() noexcept;
   void reserve(std::size_t entries);
-  void insert(std::uint64_t key, double xi);    // key must not be present
+  void insert(std::uint64_t key, double xi);  // key must not be present
   bool find(std::uint64_t key, double& xi) const noexcept;
   std::size_t size() const noexcept { return size_; }
   std::size_t bytes() const noexcept;
@@ -37,9 +38,10 @@ class HistoryShard {
   std::size_t size_ = 0, mask_ = 0;
 };
 
-// The shards of all threads. Thread t writes only shard t while harvesting; a
-// lookup searches every shard (a key lives in exactly one), so what is found does
-// not depend on which thread stored it.
+// Shards of springs. A key is inserted into one shard only, and a lookup searches every
+// shard, so what is found does not depend on which shard holds it: a harvest split over
+// threads could give each thread its own shard. The engine harvests on one thread (thread
+// 0, between barriers of the step region) and sets up one shard (SpringTable).
 class ContactHistory {
  public:
   void set_threads(int threads);

@@ -1,15 +1,28 @@
-// Initial states of SPEC.md: hexagonal crystals A and B, a settled random pour, an explicit list.
+// Initial states of docs/model.md: hexagonal crystals A and B, a settled random pour, an explicit
+// list.
 #pragma once
 
+#include <functional>
 #include <vector>
 
 #include "vibrodem/scene.hpp"
 
 namespace vibrodem {
 
-// Disks of the scene's initial state, in id order, tracers flagged.
-// Random pours are settled under gravity here (threads used for that run).
-std::vector<DiskSpec> make_initial_disks(const Scene& scene, int threads = 1);
+// Where the settling of a random pour stands: its stage (0: soft springs, 1: the scene's),
+// the time settled so far in that stage and the largest speed of a disk.
+struct SettleProgress {
+  int stage = 0;
+  double time = 0.0, max_speed = 0.0;
+};
+using SettleCallback = std::function<void(const SettleProgress&)>;
+
+// Disks of the scene's initial state, in id order, tracers flagged: the step a driver takes
+// before it builds the Simulation. Random pours are settled under gravity here (threads
+// used for that run, <= 0: chosen from the number of disks; progress, when given, is told
+// at every check of the settling). Throws SceneError when a pour cannot settle.
+std::vector<DiskSpec> make_initial_disks(const Scene& scene, int threads = 1,
+                                         const SettleCallback& progress = {});
 
 // Crystal orientation A: close-packed rows horizontal, rows of floor(Lx/d) touching
 // disks alternating with offset rows of floor(Lx/d - 1/2), resting on the bottom.
@@ -22,7 +35,7 @@ std::vector<DiskSpec> crystal_b(const Scene& scene);
 std::vector<DiskSpec> random_pour(const Scene& scene, double& pour_height);
 // Lets disks fall in a static box until max |v| < scene.particles.settle_speed.
 std::vector<DiskSpec> settle(const Scene& scene, std::vector<DiskSpec> disks, double pour_height,
-                             int threads);
+                             int threads, const SettleCallback& progress = {});
 
 // Flags as tracers the disks of one horizontal line at mid-bed: with count < 0 the
 // disks crossed by the line (for a crystal, the row nearest mid-height), otherwise

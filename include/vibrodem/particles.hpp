@@ -1,6 +1,7 @@
 // Particles: structure-of-arrays storage, one contiguous column per quantity.
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <vector>
 
@@ -12,6 +13,11 @@ enum ParticleFlag : std::uint8_t {
   // Touches a wall, holds a live wall spring, or is not finite (engine-internal).
   kNearWall = 1u << 2,
 };
+
+// Mass of a disk of this diameter (in 2D: density per unit area).
+inline double disk_mass(double density, double diameter) noexcept {
+  return density * M_PI * diameter * diameter / 4.0;
+}
 
 // Columns are indexed by the current storage slot; the storage is re-sorted by
 // cell from time to time, and id[] carries each disk's original index.

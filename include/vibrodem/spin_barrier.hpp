@@ -7,7 +7,7 @@
 namespace vibrodem {
 
 // An OpenMP barrier costs about 1.1 us here and a spinning one about 0.3 us
-// (PERF_NOTES.md); a time step at N = 1600 on two threads is a few us. After a
+// (docs/performance.md); a time step at N = 1600 on two threads is a few us. After a
 // bounded spin the waiting thread yields, so an oversubscribed machine does not
 // stall (bench: BM_Step/.../2).
 // Spins (with the CPU's pause hint) until done() holds; after 1000 spins it yields the

@@ -1,7 +1,10 @@
-// Box and Drive: positions and velocities of the four walls at time t (SPEC.md "Box and drive").
+// Box and Drive: positions and velocities of the four walls at time t (docs/model.md "Box and
+// drive").
 #pragma once
 
 #include <cmath>
+
+#include "vibrodem/scene.hpp"
 
 namespace vibrodem {
 
@@ -18,11 +21,34 @@ struct BoxState {
   double vz_lid;     // velocity of the lid (vz_bottom or 0)
 };
 
+// Distance from a disk's edge to the nearest wall of box b (not positive: it touches one).
+// The minima are selects by value (b < a ? b : a, what std::min chooses): in a vectorised
+// loop GCC turns std::min's reference result into selected addresses and hardware gathers.
+// A NaN coordinate makes the gap NaN or leaves it to the other axis; callers test !(gap > 0).
+inline double wall_gap(const BoxState& b, double x, double z, double radius) noexcept {
+  const auto min_value = [](double u, double v) { return v < u ? v : u; };
+  return min_value(min_value(x - b.x_left, b.x_right - x), min_value(z - b.z_bottom, b.z_lid - z)) -
+         radius;
+}
+
 // z_b(t) = -Lz/2 + A(t) sin(omega t + phi), with A(t) = A min(1, t / T_ramp).
 struct Drive {
   double width = 20, height = 100;
   double amplitude = 0, omega = 1, phase = 0, ramp_time = 0;
   bool move_side_walls = true;
+
+  // The drive of a scene (amplitude from derive(), the ramp in periods of the drive).
+  static Drive of(const Scene& scene, const Derived& derived) noexcept {
+    Drive d;
+    d.width = scene.box.width;
+    d.height = scene.box.height;
+    d.amplitude = derived.amplitude;
+    d.omega = scene.drive.omega;
+    d.phase = scene.drive.phase;
+    d.ramp_time = scene.drive.ramp_periods * derived.period;
+    d.move_side_walls = scene.drive.move_side_walls;
+    return d;
+  }
 
   BoxState at(double t) const noexcept {
     // A static box (amplitude 0) needs no sine.

@@ -6,6 +6,7 @@
 #include <cstdio>
 
 #include "test_support.hpp"
+#include "vibrodem/initial_state.hpp"
 #include "vibrodem/simulation.hpp"
 
 namespace vibrodem {
@@ -23,7 +24,7 @@ TEST(BedAtRest, CrystalAInStaticBoxStaysPut) {
   s.particles.init = InitKind::kCrystalA;
   s.particles.count = 200;
   validate_scene(s);
-  Simulation sim(s, 1);
+  Simulation sim(s, make_initial_disks(s, 1), 1);
   const Snapshot start = sim.snapshot();
   double max_v = 0.0, max_disp = 0.0, max_omega = 0.0;
   for (int chunk = 0; chunk < 200; ++chunk) {

@@ -9,6 +9,7 @@
 
 #include "test_support.hpp"
 #include "vibrodem/contact_history.hpp"
+#include "vibrodem/initial_state.hpp"
 #include "vibrodem/simulation.hpp"
 
 namespace vibrodem {
@@ -107,7 +108,8 @@ Scene ramped_bed() {
 }
 
 TEST(HistoryRebuild, ResortOfADrivenBedKeepsEverySpring) {
-  Simulation sim(ramped_bed(), 1);
+  const Scene ramped = ramped_bed();
+  Simulation sim(ramped, make_initial_disks(ramped, 1), 1);
   sim.advance(25000);
   const Springs before = springs_of(sim);
   ASSERT_GT(before.pairs.size(), 200u) << "too few loaded contacts to test";
@@ -133,7 +135,7 @@ TEST(HistoryRebuild, ForcedRebuildsEvery10StepsLeaveTheTrajectory) {
   const Scene s = ramped_bed();  // the plain run never re-sorts; the other one every 10 steps
   for (bool resort : {false, true}) {
     // Two runs in lockstep from the same start; only `rebuilt` gets extra rebuilds.
-    Simulation plain(s, 1), rebuilt(s, 1);
+    Simulation plain(s, make_initial_disks(s, 1), 1), rebuilt(s, make_initial_disks(s, 1), 1);
     plain.advance(20000);
     rebuilt.advance(20000);
     ASSERT_TRUE(test::snapshots_bitwise_equal(plain.snapshot(), rebuilt.snapshot())) << "not deterministic";

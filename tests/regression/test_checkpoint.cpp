@@ -18,6 +18,7 @@
 #include "vibrodem/io/h5md_writer.hpp"
 #include "vibrodem/observers/observer_set.hpp"
 #include "vibrodem/scene.hpp"
+#include "vibrodem/initial_state.hpp"
 #include "vibrodem/simulation.hpp"
 
 namespace vibrodem {
@@ -115,7 +116,7 @@ TEST_P(Resume, IsBitwiseTheUninterruptedRun) {
   const std::int64_t total = derive(scene).total_steps;
   const std::int64_t split = total * 3 / 7 + 11;  // not on any sample, frame or rebuild grid
 
-  Simulation straight(scene, threads_before);
+  Simulation straight(scene, make_initial_disks(scene, threads_before), threads_before);
   ObserverSet straight_obs(scene, straight.dt(), total);
   drive(straight, straight_obs, total);
   ASSERT_GT(straight.rebuilds(), 3);
@@ -124,7 +125,7 @@ TEST_P(Resume, IsBitwiseTheUninterruptedRun) {
   const fs::path file = temp_dir() / ("resume_" + integrator + std::to_string(threads_before) +
                                       std::to_string(threads_after) + ".h5");
   {
-    Simulation first(scene, threads_before);
+    Simulation first(scene, make_initial_disks(scene, threads_before), threads_before);
     ObserverSet obs(scene, first.dt(), total);
     drive(first, obs, split);
     Checkpoint c;
@@ -175,7 +176,7 @@ class BadCheckpoint : public ::testing::Test {
     dir_ = temp_dir();
     good_ = (dir_ / "good.h5").string();
     const Scene scene = parse_scene(scene_text("velocity-verlet"), "bad.toml");
-    Simulation sim(scene, 1);
+    Simulation sim(scene, make_initial_disks(scene, 1), 1);
     ObserverSet obs(scene, sim.dt(), 1000);
     drive(sim, obs, 500);
     Checkpoint c;
@@ -285,7 +286,7 @@ TEST_F(BadCheckpoint, OtherVersion) {
 TEST_F(BadCheckpoint, WrongSimulationRefusesState) {
   const Checkpoint c = read_checkpoint(good_);
   Scene other = parse_scene(scene_text("velocity-verlet"), "other.toml", {"particles.count=60"});
-  Simulation sim(other, 1);
+  Simulation sim(other, make_initial_disks(other, 1), 1);
   EXPECT_THROW(sim.load_state(c.engine), CheckpointError);
 }
 

@@ -15,6 +15,7 @@
 #include "test_support.hpp"
 #include "vibrodem/run.hpp"
 #include "vibrodem/safety.hpp"
+#include "vibrodem/initial_state.hpp"
 #include "vibrodem/simulation.hpp"
 
 namespace vibrodem {
@@ -108,7 +109,7 @@ TEST(Stiffness, RestingBedStaysAtRest) {
       s.time.integrator = integrator;
       s.time.duration = 1;
       validate_scene(s);
-      Simulation sim(s, 1);
+      Simulation sim(s, make_initial_disks(s, 1), 1);
       sim.advance(3000);
       const double ke = sim.kinetic_energy() / 40;
       std::printf("  resting k_n %.0e %-19s: kinetic energy per disk %.3e\n", k_n, name(integrator), ke);
@@ -182,7 +183,7 @@ TEST_P(ExtremeDrive, RunsCleanly) {
   s.drive.gamma = c.gamma;
   s.time.periods = c.periods;
   validate_scene(s);
-  Simulation sim(s, 1);
+  Simulation sim(s, make_initial_disks(s, 1), 1);
   const std::int64_t total = sim.derived().total_steps;
   int lid_hits = 0;
   double max_speed = 0;
@@ -334,7 +335,7 @@ TEST(Gear4Threads, SameBitsForOneAndTwoThreads) {
   s.time.integrator = IntegratorKind::kGear4;
   s.neighbor.resort_every = 1;
   validate_scene(s);
-  Simulation one(s, 1), two(s, 2);
+  Simulation one(s, make_initial_disks(s, 1), 1), two(s, make_initial_disks(s, 2), 2);
   one.advance(6000);
   two.advance(6000);
   EXPECT_GT(one.rebuilds(), 0);

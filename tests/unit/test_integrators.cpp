@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "test_support.hpp"
+#include "vibrodem/initial_state.hpp"
 #include "vibrodem/simulation.hpp"
 
 namespace vibrodem {
@@ -117,7 +118,7 @@ TEST(Gear4, StateFollowsStorageResort) {
   validate_scene(s);
   Scene never = s;
   never.neighbor.resort_every = 0;
-  Simulation a(s, 1), b(never, 1);
+  Simulation a(s, make_initial_disks(s, 1), 1), b(never, make_initial_disks(never, 1), 1);
   a.advance(8000);
   b.advance(8000);
   ASSERT_GT(a.rebuilds(), 3);

@@ -34,7 +34,7 @@ void expect_no_allocation(int threads) {
   s.drive.ramp_periods = 0.0;  // jolted: the bed flies, the list is rebuilt often
   s.neighbor.resort_every = 1;
   validate_scene(s);
-  Simulation sim(s, threads);
+  Simulation sim(s, make_initial_disks(s, threads), threads);
   sim.advance(3000);  // warm-up: the first rebuilds may still grow a buffer
   const std::int64_t rebuilds = sim.rebuilds();
   const long long before = g_allocations.load();

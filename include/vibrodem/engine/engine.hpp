@@ -1,0 +1,81 @@
+// Engine: the state the force passes share (disks, lists, springs, bands, mirrors), set up from a
+// scene, rebuilt as the disks move.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include "vibrodem/cell_list.hpp"
+#include "vibrodem/contact_batch.hpp"
+#include "vibrodem/contact_model.hpp"
+#include "vibrodem/engine/band_split.hpp"
+#include "vibrodem/engine/fault.hpp"
+#include "vibrodem/engine/features.hpp"
+#include "vibrodem/engine/mirrors.hpp"
+#include "vibrodem/engine/spring_table.hpp"
+#include "vibrodem/neighbor_list.hpp"
+#include "vibrodem/particles.hpp"
+#include "vibrodem/scene.hpp"
+#include "vibrodem/walls.hpp"
+
+namespace vibrodem {
+
+// The one size and mass of every disk, where they are all alike (valid).
+struct UniformDisk {
+  bool valid = false;
+  double radius = 0.0, d = 0.0, mass = 0.0, inv_mass = 0.0, inv_inertia = 0.0, m_eff = 0.0;
+  static UniformDisk of(const Particles& p) noexcept;
+};
+
+// The scene's numbers the passes read.
+struct EngineParams {
+  double dt = 0.0, gravity = 1.0, skin = 0.2, max_overlap = 0.1;
+  int resort_every = 0;
+  bool friction = true;
+  Kicks kicks = Kicks::kVelocityVerlet;  // of the step (gear4: forces only, Gear moves the disks)
+  LinearSpringDashpot pair_model{}, wall_model{};
+};
+
+// A plain aggregate of the engine's parts: the passes (engine/pair_pass.hpp,
+// engine/disk_pass.hpp) read and write its members directly. The storage slots are sorted by
+// cell at re-sorts; p.id carries each disk's original index.
+struct Engine {
+  EngineParams params;
+  Drive drive;
+  Particles p;
+  CellList cells;
+  NeighborList list;
+  SpringTable springs;
+  BandSplit split;
+  PairConstants pair;
+  Mirrors mirrors;
+  UniformDisk uniform;
+  bool uniform_allowed = true;
+  std::vector<ContactBatch> batches;  // one per thread: its band's touching pairs of a step
+  std::int64_t rebuilds = 0;
+  int rebuilds_since_resort = 0;
+  std::vector<double> scratch_d;
+  std::vector<std::int32_t> scratch_i;
+  std::vector<std::uint8_t> scratch_u8;
+
+  // Disks, buffers for `threads` threads, the first list and the forces at time 0.
+  void init(const Scene& scene, const Derived& derived, const std::vector<DiskSpec>& disks,
+            int threads);
+  // Whether the time steps run the one-size kernels.
+  bool uniform_kernel() const noexcept { return uniform_allowed && uniform.valid; }
+  bool resort_due() const noexcept {
+    return params.resort_every > 0 && rebuilds_since_resort >= params.resort_every;
+  }
+  // Harvest the springs valid at clock c, re-sort by cell if asked, build the cell and
+  // neighbour lists from the columns, attach the springs by id, split the bands.
+  void rebuild(bool resort, SpringClock c);
+  // The band split of the current list and the batches sized for it.
+  void split_bands();
+  // Forces at `time` of the state in the columns, all bands on the calling thread (the
+  // general kernels); with commit the springs advance one step.
+  Fault evaluate_forces(double time, bool commit);
+  std::size_t bytes() const noexcept;
+};
+
+}  // namespace vibrodem

@@ -1,0 +1,125 @@
+// BandSplit: bands of equal work from the neighbour list, and the cross slots of the pairs between
+// them.
+#include "vibrodem/engine/band_split.hpp"
+
+#include <algorithm>
+
+namespace vibrodem {
+
+int BandSplit::band_count(std::size_t n) {
+  int k = 1;
+  while (k < 16 && static_cast<std::size_t>(2 * k) * 200 <= n) k *= 2;
+  return k;
+}
+
+void BandSplit::reserve(std::size_t n) {
+  bands = band_count(n);
+  cross_slot.reserve(4 * n);
+  cross_force.reserve(n);
+  received.reserve(n);
+  receivers.reserve(n);
+}
+
+void BandSplit::build(const NeighborList& list, const Particles& p, int threads, PairConstants& pc,
+                      std::vector<std::int32_t>& scratch) {
+  const std::size_t n = p.size();
+  cut(list, n, threads);
+  assign_cross_slots(list, p, pc);
+  list_receivers(list, n, scratch);
+}
+
+// Band edges at equal shares of the work, chosen from the list alone; thread t takes
+// bands t K/T .. (t + 1) K/T.
+void BandSplit::cut(const NeighborList& list, std::size_t n, int threads) {
+  const auto& half = list.half_start();
+  const auto k = static_cast<std::size_t>(bands);
+  band_begin.assign(k + 1, n);
+  band_begin[0] = 0;
+  const double total = static_cast<double>(half[n]) + 2.0 * static_cast<double>(n);
+  std::size_t i = 0;
+  for (std::size_t b = 1; b < k; ++b) {
+    const double target = total * static_cast<double>(b) / static_cast<double>(k);
+    while (i < n && static_cast<double>(half[i]) + 2.0 * static_cast<double>(i) < target) ++i;
+    band_begin[b] = i;
+  }
+  thread_begin.assign(static_cast<std::size_t>(threads) + 1, bands);
+  for (int t = 0; t <= threads; ++t)
+    thread_begin[static_cast<std::size_t>(t)] =
+        static_cast<int>(static_cast<std::int64_t>(t) * bands / threads);
+  max_band_pairs = 0;
+  for (std::size_t b = 0; b < k; ++b)
+    max_band_pairs = std::max(
+        max_band_pairs, static_cast<std::size_t>(half[band_begin[b + 1]] - half[band_begin[b]]));
+}
+
+// The pair constants, and a cross slot for each pair whose second disk lies in a later band
+// (in pair order); received_begin counts each disk's cross shares.
+void BandSplit::assign_cross_slots(const NeighborList& list, const Particles& p,
+                                   PairConstants& pc) {
+  const std::size_t n = p.size(), pairs = list.pair_count();
+  const auto& half = list.half_start();
+  const auto& first = list.first();
+  const auto& second = list.second();
+  const auto k = static_cast<std::size_t>(bands);
+  pc.d.resize(pairs);
+  pc.m_eff.resize(pairs);
+  pc.r_a.resize(pairs);
+  pc.r_c.resize(pairs);
+  cross_slot.assign(pairs, -1);
+  cross_begin.assign(k + 1, 0);
+  received_begin.assign(n + 1, 0);
+  std::int32_t slots = 0;
+  adjacent = true;
+  for (std::size_t b = 0; b < k; ++b) {
+    cross_begin[b] = static_cast<std::size_t>(slots);
+    for (auto q = static_cast<std::size_t>(half[band_begin[b]]);
+         q < static_cast<std::size_t>(half[band_begin[b + 1]]); ++q) {
+      const auto a = static_cast<std::size_t>(first[q]), c = static_cast<std::size_t>(second[q]);
+      pc.d[q] = p.radius[a] + p.radius[c];
+      pc.r_a[q] = p.radius[a];
+      pc.r_c[q] = p.radius[c];
+      pc.m_eff[q] = 1.0 / (p.inv_mass[a] + p.inv_mass[c]);
+      if (c >= band_begin[b + 1]) {
+        if (b + 2 <= k && c >= band_begin[std::min(b + 2, k)]) adjacent = false;
+        cross_slot[q] = slots++;
+        ++received_begin[c + 1];
+      }
+    }
+  }
+  cross_begin[k] = static_cast<std::size_t>(slots);
+  cross_force.assign(static_cast<std::size_t>(slots), CrossForce{});
+}
+
+// Each disk's received cross slots in pair order, and the receiving disks band by band.
+void BandSplit::list_receivers(const NeighborList& list, std::size_t n,
+                               std::vector<std::int32_t>& cursor) {
+  const auto k = static_cast<std::size_t>(bands);
+  for (std::size_t j = 0; j < n; ++j) received_begin[j + 1] += received_begin[j];
+  receivers.clear();
+  receiver_begin.assign(k + 1, 0);
+  for (std::size_t b = 0; b < k; ++b) {
+    receiver_begin[b] = receivers.size();
+    for (std::size_t j = band_begin[b]; j < band_begin[b + 1]; ++j)
+      if (received_begin[j + 1] > received_begin[j])
+        receivers.push_back(static_cast<std::int32_t>(j));
+  }
+  receiver_begin[k] = receivers.size();
+  received.resize(cross_force.size());
+  cursor.assign(received_begin.begin(), received_begin.end() - 1);
+  const auto& second = list.second();
+  for (std::size_t q = 0; q < list.pair_count(); ++q)
+    if (cross_slot[q] >= 0)
+      received[static_cast<std::size_t>(cursor[static_cast<std::size_t>(second[q])]++)] =
+          cross_slot[q];
+}
+
+std::size_t BandSplit::bytes() const noexcept {
+  return (band_begin.capacity() + cross_begin.capacity() + receiver_begin.capacity()) *
+             sizeof(std::size_t) +
+         cross_force.capacity() * sizeof(CrossForce) +
+         (cross_slot.capacity() + received.capacity() + received_begin.capacity() +
+          receivers.capacity()) *
+             sizeof(std::int32_t);
+}
+
+}  // namespace vibrodem

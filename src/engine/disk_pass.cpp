@@ -1,0 +1,204 @@
+// The disk pass: cross shares, wall contacts, and the kick-drift of the integrator policy.
+#include "vibrodem/engine/disk_pass.hpp"
+
+#include <cmath>
+
+namespace vibrodem {
+
+namespace {
+
+// A disk's flags with the near-wall mark for a wall gap (see mark_near_walls).
+inline std::uint8_t with_near_mark(std::uint8_t flags, double gap) noexcept {
+  const bool near = !(gap > 0.0) || (flags & kWallSpring) != 0;
+  return static_cast<std::uint8_t>((flags & ~kNearWall) | (near ? kNearWall : 0));
+}
+
+template <class F>
+void add_cross_shares(Engine& e, int b0, int b1) noexcept {
+  double* __restrict fx = e.p.fx.data();
+  double* __restrict fz = e.p.fz.data();
+  double* __restrict tq = e.p.torque.data();
+  const std::int32_t* __restrict begin = e.split.received_begin.data();
+  const std::int32_t* __restrict received = e.split.received.data();
+  const CrossForce* __restrict cross = e.split.cross_force.data();
+  const std::int32_t* receivers = e.split.receivers.data();
+  for (std::size_t r = e.split.receiver_begin[static_cast<std::size_t>(b0)];
+       r < e.split.receiver_begin[static_cast<std::size_t>(b1)]; ++r) {
+    const auto i = static_cast<std::size_t>(receivers[r]);
+    double f_x = fx[i], f_z = fz[i], torque = F::kFriction ? tq[i] : 0.0;
+    for (std::int32_t s = begin[i]; s < begin[i + 1]; ++s) {
+      const CrossForce& f = cross[received[s]];
+      f_x += f.fx;
+      f_z += f.fz;
+      if constexpr (F::kFriction) torque += f.tq;
+    }
+    fx[i] = f_x;
+    fz[i] = f_z;
+    if constexpr (F::kFriction) tq[i] = torque;
+  }
+}
+
+// The four walls on disk i (a wall that does not touch adds nothing); faults for a centre
+// outside the box, a position that is not finite, or an overlap beyond safety.max_overlap.
+template <class F>
+void walls_on_disk(Engine& e, std::size_t i, const BoxState& b, Fault& fault) noexcept {
+  const double dt = e.params.dt, max_overlap = e.params.max_overlap;
+  const LinearSpringDashpot wm = e.params.wall_model;
+  const double* xz = e.mirrors.xz.data();
+  const double* vw = e.mirrors.vw.data();
+  const double xi = xz[2 * i], zi = xz[2 * i + 1], ri = e.p.radius[i];
+  const double vxi = vw[4 * i], vzi = vw[4 * i + 1];
+  const std::int32_t id = e.p.id[i];
+  double f_x = e.p.fx[i], f_z = e.p.fz[i], torque = F::kFriction ? e.p.torque[i] : 0.0;
+  if (!(wall_gap(b, xi, zi, ri) >= -ri)) {  // centre outside the box, or not a number
+    const bool finite = std::isfinite(xi) && std::isfinite(zi);
+    fault.keep_lowest(finite ? Fault::kEscaped : Fault::kNotFinite, id,
+                      std::isfinite(xi) ? zi : xi);
+  }
+  bool live = false;
+  // A wall with inward normal (nx, nz) and velocity (0, vz_wall) at overlap delta.
+  const auto wall = [&](int w, double delta, double nx, double nz, double vz_wall) {
+    double& wall_spring = e.p.wall_xi[w][i];
+    if (delta <= 0.0) {
+      if (F::kCommit) wall_spring = 0.0;
+      return;
+    }
+    if (delta > max_overlap * 2.0 * ri) fault.keep_lowest(Fault::kOverlap, id, delta / (2.0 * ri));
+    ContactGeometry geo;
+    geo.nx = nx;
+    geo.nz = nz;
+    geo.delta = delta;
+    const double dvz = vzi - vz_wall;
+    geo.v_n = vxi * nx + dvz * nz;
+    geo.m_eff = e.p.mass[i];
+    double f_n, f_t = 0.0;
+    if constexpr (F::kFriction) {
+      geo.v_t = -vxi * nz + dvz * nx - ri * vw[4 * i + 2];
+      double spring = wall_spring;
+      const ContactForce cf = wm.evaluate(geo, spring, dt);
+      if (F::kCommit) wall_spring = spring;
+      live = live || spring != 0.0;
+      f_n = cf.f_n;
+      f_t = cf.f_t;
+      torque -= ri * f_t;
+    } else {
+      f_n = wm.normal(geo);
+    }
+    f_x += f_n * nx - f_t * nz;
+    f_z += f_n * nz + f_t * nx;
+  };
+  wall(kLeft, ri - (xi - b.x_left), 1.0, 0.0, b.vz_sides);
+  wall(kRight, ri - (b.x_right - xi), -1.0, 0.0, b.vz_sides);
+  wall(kBottom, ri - (zi - b.z_bottom), 0.0, 1.0, b.vz_bottom);
+  wall(kLid, ri - (b.z_lid - zi), 0.0, -1.0, b.vz_lid);
+  std::uint8_t& flags = e.p.flags[i];
+  if (F::kCommit) flags = live ? (flags | kWallSpring) : (flags & ~kWallSpring);
+  e.p.fx[i] = f_x;
+  e.p.fz[i] = f_z;
+  if constexpr (F::kFriction) e.p.torque[i] = torque;
+}
+
+// The walls for the disks of slots lo .. hi marked near one (a superset of those
+// touching). The marked disks are listed first without a branch (a branch per disk
+// mispredicts at every disk by a side wall).
+template <class F>
+void wall_forces(Engine& e, std::size_t lo, std::size_t hi, const BoxState& b, std::int32_t* near,
+                 Fault& fault) noexcept {
+  const std::uint8_t* __restrict flags = e.p.flags.data();
+  std::size_t marked = 0;
+  for (std::size_t i = lo; i < hi; ++i) {
+    near[marked] = static_cast<std::int32_t>(i);
+    marked += (flags[i] & kNearWall) != 0 ? 1 : 0;
+  }
+  for (std::size_t j = 0; j < marked; ++j)
+    walls_on_disk<F>(e, static_cast<std::size_t>(near[j]), b, fault);
+}
+
+// The kicks of policy I (Verlet: the closing half kick of this step and the opening one of
+// the next, as two additions, so batching does not change a bit), the drift, the largest
+// squared displacement since the list build and the wall marks for the next step.
+// Lane-parallel, band by band, so each disk takes the same lane whatever the threads.
+template <class F, class I>
+void kick_drift(Engine& e, int b0, int b1, const BoxState& next_box, double& max_d2) noexcept {
+  const double dt = e.params.dt, kick = I::kick_time(e.params.dt);
+  const UniformDisk u = e.uniform;
+  const double* __restrict rad = e.p.radius.data();
+  const double* __restrict inv_m = e.p.inv_mass.data();
+  const double* __restrict inv_i = e.p.inv_inertia.data();
+  const double* __restrict x0 = e.p.x0.data();
+  const double* __restrict z0 = e.p.z0.data();
+  const double* __restrict fx = e.p.fx.data();
+  const double* __restrict fz = e.p.fz.data();
+  const double* __restrict tq = e.p.torque.data();
+  std::uint8_t* __restrict flags = e.p.flags.data();
+  double* __restrict mirror_xz = e.mirrors.xz.data();
+  double* __restrict mirror_vw = e.mirrors.vw.data();
+  double worst = max_d2;
+  for (int band = b0; band < b1; ++band) {
+    const std::size_t lo = e.split.begin_of(band), hi = e.split.begin_of(band + 1);
+#pragma omp simd reduction(max : worst)
+    for (std::size_t i = lo; i < hi; ++i) {
+      const double im = F::kUniform ? u.inv_mass : inv_m[i];
+      const double ri = F::kUniform ? u.radius : rad[i];
+      double ux = mirror_vw[4 * i], uz = mirror_vw[4 * i + 1];
+      for (int k = 0; k < I::kKicks; ++k) {
+        ux = kicked(ux, fx[i], im, kick);
+        uz = kicked(uz, fz[i], im, kick);
+      }
+      mirror_vw[4 * i] = ux;
+      mirror_vw[4 * i + 1] = uz;
+      if constexpr (F::kFriction) {
+        const double ii = F::kUniform ? u.inv_inertia : inv_i[i];
+        double w = mirror_vw[4 * i + 2];
+        for (int k = 0; k < I::kKicks; ++k) w = kicked(w, tq[i], ii, kick);
+        mirror_vw[4 * i + 2] = w;
+      }
+      const double nx = mirror_xz[2 * i] + ux * dt, nz = mirror_xz[2 * i + 1] + uz * dt;
+      mirror_xz[2 * i] = nx;
+      mirror_xz[2 * i + 1] = nz;
+      const double dx = nx - x0[i], dz = nz - z0[i];
+      const double d2 = dx * dx + dz * dz;
+      worst = d2 > worst ? d2 : worst;
+      flags[i] = with_near_mark(flags[i], wall_gap(next_box, nx, nz, ri));
+    }
+  }
+  max_d2 = worst;
+}
+
+}  // namespace
+
+template <class F, class I>
+void disk_pass(Engine& e, int b0, int b1, const BoxState& box, const BoxState& next_box,
+               std::int32_t* near, Fault& fault, double& max_d2) noexcept {
+  add_cross_shares<F>(e, b0, b1);
+  wall_forces<F>(e, e.split.begin_of(b0), e.split.begin_of(b1), box, near, fault);
+  if constexpr (I::kKicks > 0) kick_drift<F, I>(e, b0, b1, next_box, max_d2);
+}
+
+void mark_near_walls(Engine& e, int b0, int b1, double t) noexcept {
+  const BoxState b = e.drive.at(t);
+  const double* __restrict x = e.p.x.data();
+  const double* __restrict z = e.p.z.data();
+  const double* __restrict rad = e.p.radius.data();
+  std::uint8_t* __restrict flags = e.p.flags.data();
+  for (int band = b0; band < b1; ++band) {
+    const std::size_t lo = e.split.begin_of(band), hi = e.split.begin_of(band + 1);
+#pragma omp simd
+    for (std::size_t i = lo; i < hi; ++i)
+      flags[i] = with_near_mark(flags[i], wall_gap(b, x[i], z[i], rad[i]));
+  }
+}
+
+#define VIBRODEM_INSTANTIATE_FOR(f, c, u, I)                                            \
+  template void disk_pass<Features<f, c, u>, I>(Engine&, int, int, const BoxState&,     \
+                                                const BoxState&, std::int32_t*, Fault&, \
+                                                double&) noexcept;
+#define VIBRODEM_INSTANTIATE(f, c, u)                  \
+  VIBRODEM_INSTANTIATE_FOR(f, c, u, VelocityVerlet)    \
+  VIBRODEM_INSTANTIATE_FOR(f, c, u, SemiImplicitEuler) \
+  VIBRODEM_INSTANTIATE_FOR(f, c, u, ForcesOnly)
+VIBRODEM_FEATURE_SETS(VIBRODEM_INSTANTIATE)
+#undef VIBRODEM_INSTANTIATE
+#undef VIBRODEM_INSTANTIATE_FOR
+
+}  // namespace vibrodem

@@ -1,0 +1,185 @@
+// The pair pass in three stages: gather the touching pairs, the contact law lane-parallel, scatter
+// in pair order.
+#include "vibrodem/engine/pair_pass.hpp"
+
+#include <cmath>
+
+#include "../pair_gather.hpp"
+
+namespace vibrodem {
+
+namespace {
+
+// The band's cross slots cleared, its disks' forces set to gravity and torques to zero.
+template <class F>
+void start_band(Engine& e, std::size_t lo, std::size_t hi, std::size_t cross_lo,
+                std::size_t cross_hi) noexcept {
+  const double g = e.params.gravity, uniform_mass = e.uniform.mass;
+  const double* __restrict mass = e.p.mass.data();
+  double* __restrict fx = e.p.fx.data();
+  double* __restrict fz = e.p.fz.data();
+  double* __restrict tq = e.p.torque.data();
+  CrossForce* __restrict cross = e.split.cross_force.data();
+  for (std::size_t s = cross_lo; s < cross_hi; ++s) cross[s] = CrossForce{};
+  for (std::size_t i = lo; i < hi; ++i) {
+    fx[i] = 0.0;
+    fz[i] = -g * (F::kUniform ? uniform_mass : mass[i]);
+    if constexpr (F::kFriction) tq[i] = 0.0;
+  }
+}
+
+// Stage 2: the contact law, lane-parallel over the batch's contiguous columns 0 .. m_pad
+// (no branches, no stores to the disks), into the per-contact results. Returns the largest
+// overlap that breaks safety.max_overlap (0 if none).
+template <class F>
+double evaluate_contacts(const Engine& e, ContactBatch& batch, std::size_t m_pad) noexcept {
+  const double dt = e.params.dt, max_overlap = e.params.max_overlap;
+  const LinearSpringDashpot pm = e.params.pair_model;
+  const UniformDisk u = e.uniform;
+  double worst_overlap = 0.0;
+  const double* __restrict in_rx = batch.rx.data();
+  const double* __restrict in_rz = batch.rz.data();
+  const double* __restrict in_d = batch.d.data();
+  const double* __restrict in_meff = batch.m_eff.data();
+  const double* __restrict in_ra = batch.r_a.data();
+  const double* __restrict in_rc = batch.r_c.data();
+  const double* __restrict in_xi = batch.spring.data();
+  const double* __restrict in_dvx = batch.dvx.data();
+  const double* __restrict in_dvz = batch.dvz.data();
+  const double* __restrict in_spin = batch.spin.data();
+  double* __restrict out_px = batch.px.data();
+  double* __restrict out_pz = batch.pz.data();
+  double* __restrict out_ta = batch.ta.data();
+  double* __restrict out_tc = batch.tc.data();
+  double* __restrict out_xi = batch.spring_new.data();
+  double* __restrict out_ov = batch.overlap.data();
+#pragma omp simd reduction(max : worst_overlap)
+  for (std::size_t j = 0; j < m_pad; ++j) {
+    const double rx = in_rx[j], rz = in_rz[j], d = F::kUniform ? u.d : in_d[j];
+    const double r = std::sqrt(rx * rx + rz * rz), inv_r = 1.0 / r;
+    ContactGeometry geo;
+    geo.nx = rx * inv_r;
+    geo.nz = rz * inv_r;
+    geo.delta = d - r;
+    const double dvx = in_dvx[j], dvz = in_dvz[j];
+    geo.v_n = dvx * geo.nx + dvz * geo.nz;
+    geo.m_eff = F::kUniform ? u.m_eff : in_meff[j];
+    double f_n, f_t = 0.0, spring = 0.0, ra = 0.0, rc = 0.0;
+    if constexpr (F::kFriction) {
+      ra = F::kUniform ? u.radius : in_ra[j];
+      rc = F::kUniform ? u.radius : in_rc[j];
+      geo.v_t = -dvx * geo.nz + dvz * geo.nx - in_spin[j];
+      spring = in_xi[j];
+      const ContactForce cf = pm.evaluate(geo, spring, dt);
+      f_n = cf.f_n;
+      f_t = cf.f_t;
+    } else {
+      f_n = pm.normal(geo);
+    }
+    out_px[j] = f_n * geo.nx - f_t * geo.nz;
+    out_pz[j] = f_n * geo.nz + f_t * geo.nx;
+    out_ta[j] = ra * f_t;
+    out_tc[j] = rc * f_t;
+    out_xi[j] = spring;
+    // The overlap where it breaks safety.max_overlap (relative to d; divided by d only
+    // when reported, in stage 3).
+    const double ov = geo.delta > max_overlap * d ? geo.delta : 0.0;
+    out_ov[j] = ov;
+    worst_overlap = ov > worst_overlap ? ov : worst_overlap;
+  }
+  return worst_overlap;
+}
+
+// Stage 3: the results of contacts 0 .. m added to the disks in pair order (a disk beyond
+// slot hi gets its share through the pair's cross slot), the springs kept.
+template <class F>
+void scatter_contacts(Engine& e, const ContactBatch& batch, std::size_t m, std::size_t hi,
+                      SpringClock clock, bool overlap_fault, Fault& fault) noexcept {
+  const std::int32_t* __restrict id = e.p.id.data();
+  double* __restrict fx = e.p.fx.data();
+  double* __restrict fz = e.p.fz.data();
+  double* __restrict tq = e.p.torque.data();
+  const std::int32_t* __restrict cross_slot = e.split.cross_slot.data();
+  CrossForce* __restrict cross = e.split.cross_force.data();
+  double* __restrict xi_next = e.springs.value[clock.parity ^ 1].data();
+  std::uint32_t* __restrict stamp_next = e.springs.stamp[clock.parity ^ 1].data();
+  const std::int32_t* __restrict in_pair = batch.pair.data();
+  const std::int32_t* __restrict in_first = batch.first.data();
+  const std::int32_t* __restrict in_second = batch.second.data();
+  const double* __restrict in_d = batch.d.data();
+  const double* __restrict out_px = batch.px.data();
+  const double* __restrict out_pz = batch.pz.data();
+  const double* __restrict out_ta = batch.ta.data();
+  const double* __restrict out_tc = batch.tc.data();
+  const double* __restrict out_xi = batch.spring_new.data();
+  const double* __restrict out_ov = batch.overlap.data();
+  if (overlap_fault) {  // (rare) some contact breaks safety.max_overlap
+    for (std::size_t j = 0; j < m; ++j)
+      if (out_ov[j] > 0.0)
+        fault.keep_lowest(Fault::kOverlap, id[in_first[j]],
+                          out_ov[j] / (F::kUniform ? e.uniform.d : in_d[j]));
+  }
+  for (std::size_t j = 0; j < m; ++j) {
+    const auto q = static_cast<std::size_t>(in_pair[j]);
+    const auto a = static_cast<std::size_t>(in_first[j]),
+               c = static_cast<std::size_t>(in_second[j]);
+    const double px = out_px[j], pz = out_pz[j];
+    fx[a] += px;
+    fz[a] += pz;
+    if constexpr (F::kFriction) {
+      tq[a] -= out_ta[j];
+      if constexpr (F::kCommit) {
+        xi_next[q] = out_xi[j];
+        stamp_next[q] = clock.stamp + 1;
+      }
+    }
+    if (c < hi) {
+      fx[c] -= px;
+      fz[c] -= pz;
+      if constexpr (F::kFriction) tq[c] -= out_tc[j];
+    } else {
+      cross[cross_slot[q]] = CrossForce{-px, -pz, F::kFriction ? -out_tc[j] : 0.0};
+    }
+  }
+}
+
+}  // namespace
+
+template <class F>
+void pair_pass(Engine& e, int b0, int b1, SpringClock clock, ContactBatch& batch,
+               Fault& fault) noexcept {
+  const std::int32_t* __restrict half = e.list.half_start().data();
+  const gather::PairColumns columns{e.list.first().data(),
+                                    e.list.second().data(),
+                                    e.pair.d.data(),
+                                    e.pair.m_eff.data(),
+                                    e.pair.r_a.data(),
+                                    e.pair.r_c.data(),
+                                    e.springs.value[clock.parity].data(),
+                                    e.springs.stamp[clock.parity].data(),
+                                    clock.stamp,
+                                    e.uniform.d};
+  for (int b = b0; b < b1; ++b) {
+    const std::size_t lo = e.split.begin_of(b), hi = e.split.begin_of(b + 1);
+    start_band<F>(e, lo, hi, e.split.cross_begin[static_cast<std::size_t>(b)],
+                  e.split.cross_begin[static_cast<std::size_t>(b) + 1]);
+    // Stage 1: which of the band's pairs touch, without a branch per pair (most do not in
+    // flight, most do in the packed bed, and which ones is not predictable); the touching
+    // ones are gathered into the batch with their relative kinematics.
+    const auto p0 = static_cast<std::size_t>(half[lo]), p1 = static_cast<std::size_t>(half[hi]);
+    const std::size_t m = gather::touching_pairs<F::kFriction, F::kUniform>(
+        columns, e.mirrors.xz.data(), p0, p1, batch);
+    const std::size_t m_pad = gather::pad<F::kFriction, F::kUniform>(batch, m);
+    gather::relative_velocities<F::kFriction>(e.mirrors.vw.data(), m_pad, batch);
+    const double worst_overlap = evaluate_contacts<F>(e, batch, m_pad);
+    scatter_contacts<F>(e, batch, m, hi, clock, worst_overlap > 0.0, fault);
+  }
+}
+
+#define VIBRODEM_INSTANTIATE(f, c, u)                                                       \
+  template void pair_pass<Features<f, c, u>>(Engine&, int, int, SpringClock, ContactBatch&, \
+                                             Fault&) noexcept;
+VIBRODEM_FEATURE_SETS(VIBRODEM_INSTANTIATE)
+#undef VIBRODEM_INSTANTIATE
+
+}  // namespace vibrodem
