@@ -25,6 +25,23 @@ struct ContactBatch {
   // Results: force on the first disk (x, z), torques R_a f_t and R_c f_t, new spring,
   // and the overlap where it breaks safety.max_overlap (else 0).
   std::vector<double> px, pz, ta, tc, spring_new, overlap;
+  // The result columns as plain pointers: T = double to write them (stage 2), const double
+  // to read them (stage 3).
+  template <class T>
+  struct Results {
+    T* px;
+    T* pz;
+    T* ta;
+    T* tc;
+    T* spring_new;
+    T* overlap;
+  };
+  Results<double> results() noexcept {
+    return {px.data(), pz.data(), ta.data(), tc.data(), spring_new.data(), overlap.data()};
+  }
+  Results<const double> results() const noexcept {
+    return {px.data(), pz.data(), ta.data(), tc.data(), spring_new.data(), overlap.data()};
+  }
   // The disk pass's list of the disks marked near a wall (one entry per disk, plus one).
   std::vector<std::int32_t> near_wall;
 

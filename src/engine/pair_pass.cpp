@@ -47,12 +47,7 @@ double evaluate_contacts(const Engine& e, ContactBatch& batch, std::size_t m_pad
   const double* __restrict in_dvx = batch.dvx.data();
   const double* __restrict in_dvz = batch.dvz.data();
   const double* __restrict in_spin = batch.spin.data();
-  double* __restrict out_px = batch.px.data();
-  double* __restrict out_pz = batch.pz.data();
-  double* __restrict out_ta = batch.ta.data();
-  double* __restrict out_tc = batch.tc.data();
-  double* __restrict out_xi = batch.spring_new.data();
-  double* __restrict out_ov = batch.overlap.data();
+  const ContactBatch::Results<double> out = batch.results();
 #pragma omp simd reduction(max : worst_overlap)
   for (std::size_t j = 0; j < m_pad; ++j) {
     const double rx = in_rx[j], rz = in_rz[j], d = F::kUniform ? u.d : in_d[j];
@@ -76,15 +71,15 @@ double evaluate_contacts(const Engine& e, ContactBatch& batch, std::size_t m_pad
     } else {
       f_n = pm.normal(geo);
     }
-    out_px[j] = f_n * geo.nx - f_t * geo.nz;
-    out_pz[j] = f_n * geo.nz + f_t * geo.nx;
-    out_ta[j] = ra * f_t;
-    out_tc[j] = rc * f_t;
-    out_xi[j] = spring;
+    out.px[j] = f_n * geo.nx - f_t * geo.nz;
+    out.pz[j] = f_n * geo.nz + f_t * geo.nx;
+    out.ta[j] = ra * f_t;
+    out.tc[j] = rc * f_t;
+    out.spring_new[j] = spring;
     // The overlap where it breaks safety.max_overlap (relative to d; divided by d only
     // when reported, in stage 3).
     const double ov = geo.delta > max_overlap * d ? geo.delta : 0.0;
-    out_ov[j] = ov;
+    out.overlap[j] = ov;
     worst_overlap = ov > worst_overlap ? ov : worst_overlap;
   }
   return worst_overlap;
@@ -107,38 +102,33 @@ void scatter_contacts(Engine& e, const ContactBatch& batch, std::size_t m, std::
   const std::int32_t* __restrict in_first = batch.first.data();
   const std::int32_t* __restrict in_second = batch.second.data();
   const double* __restrict in_d = batch.d.data();
-  const double* __restrict out_px = batch.px.data();
-  const double* __restrict out_pz = batch.pz.data();
-  const double* __restrict out_ta = batch.ta.data();
-  const double* __restrict out_tc = batch.tc.data();
-  const double* __restrict out_xi = batch.spring_new.data();
-  const double* __restrict out_ov = batch.overlap.data();
+  const ContactBatch::Results<const double> out = batch.results();
   if (overlap_fault) {  // (rare) some contact breaks safety.max_overlap
     for (std::size_t j = 0; j < m; ++j)
-      if (out_ov[j] > 0.0)
+      if (out.overlap[j] > 0.0)
         fault.keep_lowest(Fault::kOverlap, id[in_first[j]],
-                          out_ov[j] / (F::kUniform ? e.uniform.d : in_d[j]));
+                          out.overlap[j] / (F::kUniform ? e.uniform.d : in_d[j]));
   }
   for (std::size_t j = 0; j < m; ++j) {
     const auto q = static_cast<std::size_t>(in_pair[j]);
     const auto a = static_cast<std::size_t>(in_first[j]),
                c = static_cast<std::size_t>(in_second[j]);
-    const double px = out_px[j], pz = out_pz[j];
+    const double px = out.px[j], pz = out.pz[j];
     fx[a] += px;
     fz[a] += pz;
     if constexpr (F::kFriction) {
-      tq[a] -= out_ta[j];
+      tq[a] -= out.ta[j];
       if constexpr (F::kCommit) {
-        xi_next[q] = out_xi[j];
+        xi_next[q] = out.spring_new[j];
         stamp_next[q] = clock.stamp + 1;
       }
     }
     if (c < hi) {
       fx[c] -= px;
       fz[c] -= pz;
-      if constexpr (F::kFriction) tq[c] -= out_tc[j];
+      if constexpr (F::kFriction) tq[c] -= out.tc[j];
     } else {
-      cross[cross_slot[q]] = CrossForce{-px, -pz, F::kFriction ? -out_tc[j] : 0.0};
+      cross[cross_slot[q]] = CrossForce{-px, -pz, F::kFriction ? -out.tc[j] : 0.0};
     }
   }
 }
