@@ -146,7 +146,11 @@ void Gear::follow_storage_order(const Particles& p) {
 template <class Fn>
 void Gear::by_blocks(std::size_t n, int threads, Fn&& fn) {
   const auto total = static_cast<Eigen::Index>(n);
-#pragma omp parallel for num_threads(threads) if (threads > 1) schedule(static)
+  if (threads <= 1) {
+    fn(Eigen::Index{0}, total);
+    return;
+  }
+#pragma omp parallel for num_threads(threads) schedule(static)
   for (int b = 0; b < threads; ++b) {
     const Eigen::Index lo = total * b / threads, hi = total * (b + 1) / threads;
     fn(lo, hi - lo);
@@ -160,15 +164,18 @@ double Gear::predict(Particles& p, bool spin, int threads) {
   z_.row(0) = row_of(p.z);
   z_.row(1) = row_of(p.vz);
   w_.row(0) = row_of(p.omega);
-  const auto advance = [&](Nordsieck& m, const Eigen::Matrix<double, 5, 5>& pascal) {
-    by_blocks(n, threads, [&](Eigen::Index lo, Eigen::Index len) {
-      scratch_.middleCols(lo, len).noalias() = pascal.lazyProduct(m.middleCols(lo, len));
-    });
-    m.swap(scratch_);
-  };
-  advance(x_, predict_x_);
-  advance(z_, predict_x_);
-  if (spin) advance(w_, predict_w_);
+  // N <- P N, through the scratch columns (a block of N is read whole before it is written).
+  by_blocks(n, threads, [&](Eigen::Index lo, Eigen::Index len) {
+    const auto advance = [&](Nordsieck& m, const Eigen::Matrix<double, 5, 5>& pascal) {
+      auto block = m.middleCols(lo, len);
+      auto tmp = scratch_.middleCols(lo, len);
+      tmp.noalias() = pascal.lazyProduct(block);
+      block = tmp;
+    };
+    advance(x_, predict_x_);
+    advance(z_, predict_x_);
+    if (spin) advance(w_, predict_w_);
+  });
   row_of(p.x) = x_.row(0);
   row_of(p.vx) = x_.row(1);
   row_of(p.z) = z_.row(0);

@@ -22,7 +22,9 @@ namespace vibrodem {
 // integrator") gives the coefficients and what they reach.
 class Gear {
  public:
-  using Nordsieck = Eigen::Matrix<double, 5, Eigen::Dynamic>;
+  // One row per value, one column per disk (rows contiguous, like the particle columns, so
+  // the products run lane-parallel along the disks).
+  using Nordsieck = Eigen::Matrix<double, 5, Eigen::Dynamic, Eigen::RowMajor>;
   // Evaluates the forces of the state in the particle columns at `time` (springs not
   // advanced); throws SimulationError on a fault.
   using Evaluate = std::function<void(double time)>;
