@@ -7,9 +7,9 @@
 namespace vibrodem {
 
 int BandSplit::band_count(std::size_t n) {
-  int k = 1;
-  while (k < 16 && static_cast<std::size_t>(2 * k) * 200 <= n) k *= 2;
-  return k;
+  int count = 1;
+  while (count < 16 && static_cast<std::size_t>(2 * count) * 200 <= n) count *= 2;
+  return count;
 }
 
 void BandSplit::reserve(std::size_t n) {
@@ -32,13 +32,13 @@ void BandSplit::build(const NeighborList& list, const Particles& p, int threads,
 // bands t K/T .. (t + 1) K/T.
 void BandSplit::cut(const NeighborList& list, std::size_t n, int threads) {
   const auto& half = list.half_start();
-  const auto k = static_cast<std::size_t>(bands);
-  band_begin.assign(k + 1, n);
+  const auto count = static_cast<std::size_t>(bands);
+  band_begin.assign(count + 1, n);
   band_begin[0] = 0;
   const double total = static_cast<double>(half[n]) + 2.0 * static_cast<double>(n);
   std::size_t i = 0;
-  for (std::size_t b = 1; b < k; ++b) {
-    const double target = total * static_cast<double>(b) / static_cast<double>(k);
+  for (std::size_t b = 1; b < count; ++b) {
+    const double target = total * static_cast<double>(b) / static_cast<double>(count);
     while (i < n && static_cast<double>(half[i]) + 2.0 * static_cast<double>(i) < target) ++i;
     band_begin[b] = i;
   }
@@ -47,7 +47,7 @@ void BandSplit::cut(const NeighborList& list, std::size_t n, int threads) {
     thread_begin[static_cast<std::size_t>(t)] =
         static_cast<int>(static_cast<std::int64_t>(t) * bands / threads);
   max_band_pairs = 0;
-  for (std::size_t b = 0; b < k; ++b)
+  for (std::size_t b = 0; b < count; ++b)
     max_band_pairs = std::max(
         max_band_pairs, static_cast<std::size_t>(half[band_begin[b + 1]] - half[band_begin[b]]));
 }
@@ -60,17 +60,17 @@ void BandSplit::assign_cross_slots(const NeighborList& list, const Particles& p,
   const auto& half = list.half_start();
   const auto& first = list.first();
   const auto& second = list.second();
-  const auto k = static_cast<std::size_t>(bands);
+  const auto count = static_cast<std::size_t>(bands);
   pc.d.resize(pairs);
   pc.m_eff.resize(pairs);
   pc.r_a.resize(pairs);
   pc.r_c.resize(pairs);
   cross_slot.assign(pairs, -1);
-  cross_begin.assign(k + 1, 0);
+  cross_begin.assign(count + 1, 0);
   received_begin.assign(n + 1, 0);
   std::int32_t slots = 0;
   adjacent = true;
-  for (std::size_t b = 0; b < k; ++b) {
+  for (std::size_t b = 0; b < count; ++b) {
     cross_begin[b] = static_cast<std::size_t>(slots);
     for (auto q = static_cast<std::size_t>(half[band_begin[b]]);
          q < static_cast<std::size_t>(half[band_begin[b + 1]]); ++q) {
@@ -80,30 +80,30 @@ void BandSplit::assign_cross_slots(const NeighborList& list, const Particles& p,
       pc.r_c[q] = p.radius[c];
       pc.m_eff[q] = 1.0 / (p.inv_mass[a] + p.inv_mass[c]);
       if (c >= band_begin[b + 1]) {
-        if (b + 2 <= k && c >= band_begin[std::min(b + 2, k)]) adjacent = false;
+        if (b + 2 <= count && c >= band_begin[std::min(b + 2, count)]) adjacent = false;
         cross_slot[q] = slots++;
         ++received_begin[c + 1];
       }
     }
   }
-  cross_begin[k] = static_cast<std::size_t>(slots);
+  cross_begin[count] = static_cast<std::size_t>(slots);
   cross_force.assign(static_cast<std::size_t>(slots), CrossForce{});
 }
 
 // Each disk's received cross slots in pair order, and the receiving disks band by band.
 void BandSplit::list_receivers(const NeighborList& list, std::size_t n,
                                std::vector<std::int32_t>& cursor) {
-  const auto k = static_cast<std::size_t>(bands);
+  const auto count = static_cast<std::size_t>(bands);
   for (std::size_t j = 0; j < n; ++j) received_begin[j + 1] += received_begin[j];
   receivers.clear();
-  receiver_begin.assign(k + 1, 0);
-  for (std::size_t b = 0; b < k; ++b) {
+  receiver_begin.assign(count + 1, 0);
+  for (std::size_t b = 0; b < count; ++b) {
     receiver_begin[b] = receivers.size();
     for (std::size_t j = band_begin[b]; j < band_begin[b + 1]; ++j)
       if (received_begin[j + 1] > received_begin[j])
         receivers.push_back(static_cast<std::int32_t>(j));
   }
-  receiver_begin[k] = receivers.size();
+  receiver_begin[count] = receivers.size();
   received.resize(cross_force.size());
   cursor.assign(received_begin.begin(), received_begin.end() - 1);
   const auto& second = list.second();
