@@ -39,6 +39,7 @@ endif()
 # The core: engine, scene, observers and IO; no command line, signal or process code.
 file(GLOB VIBRODEM_CORE_SOURCES CONFIGURE_DEPENDS
   ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/engine/*.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/io/*.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/observers/*.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/scene/*.cpp)

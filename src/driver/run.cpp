@@ -15,6 +15,7 @@
 #include "frame_plan.hpp"
 #include "stop_signals.hpp"
 #include "vibrodem/driver/progress.hpp"
+#include "vibrodem/initial_state.hpp"
 #include "vibrodem/io/checkpoint.hpp"
 #include "vibrodem/io/h5md_writer.hpp"
 #include "vibrodem/observers/observer_set.hpp"
@@ -80,7 +81,8 @@ RunLoop::RunLoop(const Scene& scene, const RunOptions& options, const Checkpoint
   // On resume the disks come from the checkpoint (no initial state is built) and
   // load_state then overwrites every bit of the engine.
   sim_ = from ? std::make_unique<Simulation>(scene, disks_of(from->engine), options.threads)
-              : std::make_unique<Simulation>(scene, options.threads);
+              : std::make_unique<Simulation>(scene, make_initial_disks(scene, options.threads),
+                                             options.threads);
   if (from) sim_->load_state(from->engine);
   plan_outputs();
   open_output();
