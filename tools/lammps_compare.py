@@ -116,7 +116,7 @@ def bed(args):
         sets = [f"drive.gamma={gamma}", "drive.phase=-1.5707963267948966", "drive.ramp_periods=0",
                 f"drive.move_side_walls={'true' if args.move_side_walls else 'false'}",
                 f"particles.count={args.n}", "particles.init='random'", "particles.settle_speed=3e-3",
-                f"time.periods={args.periods}",
+                f"time.periods={args.periods}", f"contact.onset='{args.onset}'",
                 "output.frames_per_period=1"] + args.set
         base = os.path.join(args.out, "base.toml")
         open(base, "w").write("# tools/lammps_compare.py: the shared scene; the rest is --set\n")
@@ -310,18 +310,27 @@ def wall(args):
         d = info(args.vibrodem, scene)
         steps = d["total_steps"]
         open(scene, "w").write(WALL_SCENE.format(k_t=k_t, duration=0.01, every=steps))
-        run([args.vibrodem, "run", scene, "--threads", "1", "--quiet"], cwd=wd)
         import h5py
-        with h5py.File(os.path.join(wd, "vibrodem.h5"), "r") as f:
-            v = f["particles/all/velocity/value"][-1, 0]
-            w = f["particles/all/angular_velocity/value"][-1, 0]
+
+        def last_state(onset):
+            # LAMMPS starts a contact's shear history at the first in-contact step: vibrodem's
+            # classic onset ("step"); the default ("touch") places the touch inside the step.
+            run([args.vibrodem, "run", scene, "--threads", "1", "--quiet",
+                 "--set", f"contact.onset='{onset}'"], cwd=wd)
+            with h5py.File(os.path.join(wd, "vibrodem.h5"), "r") as f:
+                v = f["particles/all/velocity/value"][-1, 0]
+                w = f["particles/all/angular_velocity/value"][-1, 0]
+            return [float(v[1]), float(w), float(v[0])]
+
+        touch = last_state("touch")
+        classic = last_state("step")
         run([args.vibrodem, "export", scene, "--format", "lammps-input", "-o", os.path.join(wd, "lammps"),
              "--dump-every", str(steps)], log=os.path.join(wd, "export.txt"))
         run([args.lmp, "-in", "in.vibrodem", "-log", "log.lammps", "-screen", "none"], cwd=os.path.join(wd, "lammps"))
         last = read_dump(os.path.join(wd, "lammps", "traj.lammpstrj"))[-1][1]
         fine = d["t_c_wall"] / 200000
         rows.append({"k_t": k_t, "steps": steps, "dt": d["dt"],
-                     "vibrodem": [float(v[1]), float(w), float(v[0])],
+                     "vibrodem": classic, "vibrodem_touch": touch,
                      "LAMMPS": [float(last["vy"][0]), float(last["c_spin"][0]), float(last["vx"][0])],
                      "stated_law_dt": list(stated_law(1e6, k_t, 100.0, 100.0, 0.6, -0.05, 0.1, d["dt"])),
                      "stated_law": list(stated_law(1e6, k_t, 100.0, 100.0, 0.6, -0.05, 0.1, fine)),
@@ -334,7 +343,9 @@ def report_wall(rows):
     L = ["## One disk hitting a wall (vx = −0.05, vz = 0.1, no gravity; after the contact)", "",
          "| wall k_t | | vz | ω | vx |", "|---|---|---|---|---|"]
     for r in rows:
-        for key, label in (("vibrodem", "vibrodem"), ("LAMMPS", "LAMMPS"),
+        for key, label in (("vibrodem", "vibrodem, contact.onset = \"step\" (as LAMMPS)"),
+                           ("vibrodem_touch", "vibrodem, contact.onset = \"touch\" (default)"),
+                           ("LAMMPS", "LAMMPS"),
                            ("stated_law_dt", f"stated law, integrated on its own, the codes' dt = {r['dt']:.4g}"),
                            ("stated_law", "stated law, integrated on its own, dt = t_c,wall/200000 (converged)"),
                            ("no_wall_spring_dt", "the law without the wall spring (k_t = 0), the codes' dt"),
@@ -351,7 +362,8 @@ def speed(args):
     for n in args.ns:
         scene = os.path.join(root, "perf_configs", f"n{n}.toml")
         wd = os.path.join(args.out, f"speed_n{n}")
-        sets = ["drive.phase=-1.5707963267948966", f"time.periods={args.periods}"]
+        sets = ["drive.phase=-1.5707963267948966", f"time.periods={args.periods}",
+                f"contact.onset='{args.onset}'"]
         setargs = [a for x in sets for a in ("--set", x)]
         run([args.vibrodem, "export", scene, "--format", "lammps-input", "-o", wd, "--dump-every", "100000000"]
             + setargs, log=os.path.join(args.out, f"export_n{n}.txt"))
@@ -396,6 +408,8 @@ def main():
     ap.add_argument("--lmp", required=True)
     ap.add_argument("--out", default="lammps_compare")
     ap.add_argument("--n", type=int, default=400)
+    ap.add_argument("--onset", choices=["step", "touch"], default="step",
+                    help="vibrodem's contact.onset in the bed and speed runs (default step: LAMMPS's own rule)")
     ap.add_argument("--gammas", type=lambda s: [float(x) for x in s.split(",")], default=[2.0, 3.0])
     ap.add_argument("--seeds", type=lambda s: [int(x) for x in s.split(",")], default=[1, 2, 3, 4])
     ap.add_argument("--periods", type=float, default=None, help="bed: 6 (default), speed: 0.25")

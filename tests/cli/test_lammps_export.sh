@@ -86,8 +86,12 @@ LAMMPS_NO_INSTALL=1 VIBRODEM_BINARY=$bin bash "$src/tools/lammps_compare.sh" wal
 import json
 r = json.load(open("wall/results.json"))["wall"][0]
 v, l, law = r["vibrodem"], r["LAMMPS"], r["stated_law_dt"]
-# vibrodem is the stated law at its own dt (to rounding); LAMMPS 29 Sep 2021 agrees to 0.3 %.
+touch, converged = r["vibrodem_touch"], r["stated_law"]
+# vibrodem with the classic onset is the stated law stepped at its own dt (to rounding);
+# LAMMPS 29 Sep 2021 agrees with it to 0.3 %; the default onset ("touch") is within 1 % of
+# the converged law (dt = t_c/200000) in vz and spin.
 assert all(abs(a - b) < 1e-9 for a, b in zip(v, law)), (v, law)
 assert all(abs(a - b) < 3e-3 * abs(b) for a, b in zip(l, v)), (l, v)
+assert all(abs(a - b) < 1e-2 * abs(b) for a, b in zip(touch[:2], converged[:2])), (touch, converged)
 PY
 echo "test_lammps_export.sh: ok ($lmp)"

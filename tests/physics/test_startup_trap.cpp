@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "vibrodem/initial_state.hpp"
 #include "vibrodem/scene.hpp"
 #include "vibrodem/simulation.hpp"
 
@@ -20,7 +21,7 @@ double peak_centre_of_mass_speed(const std::vector<std::string>& overrides) {
       "[drive]\ngamma = 2.0\nphase = -1.5707963267948966\nmove_side_walls = false\n"
       "[particles]\ncount = 400\n[time]\nduration = 3.0\n",
       "trap.toml", overrides);
-  Simulation sim(s, 1);
+  Simulation sim(s, make_initial_disks(s, 1), 1);
   double peak = 0.0;
   while (sim.time() < 3.0) {
     sim.advance(500);
