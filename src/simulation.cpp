@@ -27,12 +27,13 @@ int choose_threads(std::size_t n, int requested) {
 
 }  // namespace
 
-Simulation::Simulation(const Scene& scene, const std::vector<DiskSpec>& disks, int threads)
+Simulation::Simulation(const Scene& scene, const std::vector<DiskSpec>& disks, int threads,
+                       double start_time)
     : scene_(scene), derived_(derive(scene_)) {
   const int t = choose_threads(disks.size(), threads);
   region_.configure(t);
   gear_ = scene_.time.integrator == IntegratorKind::kGear4;
-  engine_.init(scene_, derived_, disks, t);
+  engine_.init(scene_, derived_, disks, t, start_time);
   if (gear_) gear_state_.configure(engine_.params.dt);
 }
 

@@ -22,8 +22,10 @@ class Simulation {
  public:
   // Starts from these disks (make_initial_disks builds the scene's initial state; a random
   // pour is settled there, not here). threads <= 0 chooses the thread count from the number
-  // of disks.
-  Simulation(const Scene& scene, const std::vector<DiskSpec>& disks, int threads = 0);
+  // of disks. start_time: the time of the disks' state (a checkpoint's, before load_state):
+  // the forces and checks at construction see the box of that time.
+  Simulation(const Scene& scene, const std::vector<DiskSpec>& disks, int threads = 0,
+             double start_time = 0.0);
 
   void step();
   void advance(std::int64_t steps);

@@ -50,7 +50,7 @@ EngineParams params_of(const Scene& s, const Derived& derived) {
 }  // namespace
 
 void Engine::init(const Scene& scene, const Derived& derived, const std::vector<DiskSpec>& disks,
-                  int threads) {
+                  int threads, double start_time) {
   params = params_of(scene, derived);
   drive = Drive::of(scene, derived);
   double r_max = 0.0;
@@ -81,9 +81,9 @@ void Engine::init(const Scene& scene, const Derived& derived, const std::vector<
   }
   rebuild(true, springs.clock);
   rebuilds = 0;
-  // Forces at t = 0 for the first half kick; the springs are not advanced by it.
-  const Fault f = evaluate_forces(0.0, false);
-  if (f.any()) throw_fault(f, 0, 0.0, params.max_overlap);
+  // Forces at the start time for the first half kick; the springs are not advanced by it.
+  const Fault f = evaluate_forces(start_time, false);
+  if (f.any()) throw_fault(f, 0, start_time, params.max_overlap);
 }
 
 void Engine::rebuild(bool resort, SpringClock c) {

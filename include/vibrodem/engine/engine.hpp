@@ -59,9 +59,9 @@ struct Engine {
   std::vector<std::int32_t> scratch_i;
   std::vector<std::uint8_t> scratch_u8;
 
-  // Disks, buffers for `threads` threads, the first list and the forces at time 0.
+  // Disks, buffers for `threads` threads, the first list and the forces at start_time.
   void init(const Scene& scene, const Derived& derived, const std::vector<DiskSpec>& disks,
-            int threads);
+            int threads, double start_time = 0.0);
   // Whether the time steps run the one-size kernels.
   bool uniform_kernel() const noexcept { return uniform_allowed && uniform.valid; }
   bool resort_due() const noexcept {
