@@ -16,6 +16,7 @@
 
 #include "vibrodem/io/checkpoint.hpp"
 #include "vibrodem/io/h5md_writer.hpp"
+#include "vibrodem/io/output_path.hpp"
 #include "vibrodem/observers/observer_set.hpp"
 #include "vibrodem/safety.hpp"
 #include "vibrodem/simulation.hpp"
@@ -151,6 +152,16 @@ class StopSignals {
 RunResult run_impl(const Scene& scene, const RunOptions& options, const Checkpoint* from,
                    const std::string& from_path);
 
+// Issue 13: a kinetic energy that overflowed is a numerical failure, not a result.
+void check_finite_energy(const Simulation& sim) {
+  const double e = sim.kinetic_energy();
+  if (std::isfinite(e)) return;
+  char msg[160];
+  std::snprintf(msg, sizeof msg, "step %lld, t = %.6g: the kinetic energy is %g (not finite)",
+                static_cast<long long>(sim.step_count()), sim.time(), e);
+  throw SimulationError(msg);
+}
+
 }  // namespace
 
 RunResult run_scene(const Scene& scene, const RunOptions& options) {
@@ -175,6 +186,11 @@ RunResult run_impl(const Scene& scene, const RunOptions& options, const Checkpoi
                    const std::string& from_path) {
   RunResult result;
   result.output = options.output.empty() ? (from ? from->run.output : scene.output.file) : options.output;
+  // Issue 13: every output path is checked before anything runs (io/output_path.hpp).
+  io::check_output_path(result.output, options.output.empty() ? "output.file" : "--output");
+  io::check_output_path(!options.checkpoint.empty() ? options.checkpoint : (from ? from_path : scene.checkpoint.file),
+                        !options.checkpoint.empty() ? "--checkpoint" : from ? "checkpoint" : "checkpoint.file");
+  io::check_output_path(options.summary, "--summary");
   const double t_setup = wall_clock();
   // On resume the disks come from the checkpoint (no initial state is built) and
   // load_state then overwrites every bit of the engine.
@@ -273,9 +289,11 @@ RunResult run_impl(const Scene& scene, const RunOptions& options, const Checkpoi
       write_checkpoint(checkpoint_path, c);
       checkpoint_step = sim.step_count();
       ++result.checkpoints;
+      result.checkpoint_error.clear();
     } catch (const std::exception& e) {
-      // The previous checkpoint is intact; the run goes on.
+      // The previous checkpoint is intact; the run goes on (an error at the end if the last one failed).
       std::fprintf(stderr, "vibrodem: warning: checkpoint not written: %s\n", e.what());
+      result.checkpoint_error = e.what();
     }
     result.checkpoint_seconds += wall_clock() - t;
   };
@@ -289,6 +307,7 @@ RunResult run_impl(const Scene& scene, const RunOptions& options, const Checkpoi
         const std::int64_t chunk = std::min<std::int64_t>(target - sim.step_count(), 4096);
         sim.advance(chunk);
         guard.check(sim);
+        check_finite_energy(sim);  // issue 13: infinite kinetic energy is a numerical failure
         sim.fill_snapshot(last_good);
         progress.update(sim.step_count());
       }
@@ -318,17 +337,33 @@ RunResult run_impl(const Scene& scene, const RunOptions& options, const Checkpoi
     }
   } catch (const SimulationError& e) {
     result.error = e.what();
-    if (writer) {
-      if (last_good.step > last_frame_step) writer->write_frame(last_good);
-      writer->write_observable("stopped_on_error", last_good.step, last_good.time, 1.0);
-      writer->flush();
+    try {
+      if (writer) {
+        if (last_good.step > last_frame_step) writer->write_frame(last_good);
+        writer->write_observable("stopped_on_error", last_good.step, last_good.time, 1.0);
+        writer->flush();
+      }
+    } catch (const std::runtime_error& w) {
+      result.write_error = w.what();
     }
+  } catch (const std::runtime_error& e) {
+    // Issue 13: a frame or series that cannot be written (disk full, I/O error) stops the run;
+    // the file keeps what it held at its last flush, the checkpoint its last complete state.
+    result.write_error = e.what();
+  }
+  if (!result.write_error.empty()) {
+    result.frames = writer ? writer->frames_written() : 0;
+    writer.reset();  // closes what it can, writes nothing more
   }
   result.signal = signals.caught();
   result.checkpoint = checkpoint_path;
   result.wall_seconds = wall_clock() - t0;
   progress.finish(sim.step_count());
-  if (writer) observers.finish(writer.get());  // profile and summary scalars into the file
+  try {
+    if (writer) observers.finish(writer.get());  // profile and summary scalars into the file
+  } catch (const std::runtime_error& e) {
+    result.write_error = e.what();
+  }
 
   result.steps = sim.step_count();
   result.simulated_time = sim.time();
@@ -338,7 +373,7 @@ RunResult run_impl(const Scene& scene, const RunOptions& options, const Checkpoi
       result.wall_seconds > 0 ? result.steps * static_cast<double>(result.particles) / result.wall_seconds
                               : 0.0;
   result.kinetic_energy = sim.kinetic_energy();
-  result.frames = writer ? writer->frames_written() : 0;
+  if (writer) result.frames = writer->frames_written();
   result.neighbor_rebuilds = sim.rebuilds();
   result.bytes = sim.bytes();
 
@@ -363,7 +398,11 @@ RunResult run_impl(const Scene& scene, const RunOptions& options, const Checkpoi
   j["output"] = result.output;
   j["gamma"] = d.gamma;
   j["k_m"] = d.k_m;
-  j["completed"] = result.error.empty() && result.signal == 0;
+  // Issue 13: a run that did not reach its end (0 steps, a write error) is never "completed".
+  j["completed"] = result.error.empty() && result.signal == 0 && result.write_error.empty() &&
+                   total > 0 && result.steps == total;
+  if (!result.write_error.empty()) j["write_error"] = result.write_error;
+  if (!result.checkpoint_error.empty()) j["checkpoint_error"] = result.checkpoint_error;
   if (!result.error.empty()) j["error"] = result.error;
   if (result.signal != 0)
     j["interrupted"] = result.signal == SIGINT ? "SIGINT" : result.signal == SIGTERM ? "SIGTERM" : "signal";
@@ -381,11 +420,7 @@ RunResult run_impl(const Scene& scene, const RunOptions& options, const Checkpoi
   j["total_wall_seconds"] = wall_before + result.wall_seconds;
   observers.summary(j);
   result.summary_json = j.dump(2);
-  if (!options.summary.empty()) {
-    std::ofstream out(options.summary);
-    out << result.summary_json << "\n";
-    if (!out) throw std::runtime_error(options.summary + ": cannot write the summary");
-  }
+  if (!options.summary.empty()) io::write_text_atomically(options.summary, result.summary_json + "\n");
   return result;
 }
 

@@ -3,6 +3,9 @@
 
 #include <toml++/toml.h>
 
+#include "vibrodem/io/output_path.hpp"
+#include "vibrodem/limits.hpp"
+
 #include <algorithm>
 #include <cerrno>
 #include <climits>
@@ -861,8 +864,9 @@ void check_physics(const Scene& s, const Checker& c) {
     const bool wall_stiffer = wall_rate > rate;
     const double limit = 2 / std::sqrt(std::max(rate, wall_rate));
     c.require(s.time.dt < limit, "time.dt", s.time.dt,
-              "dt = " + fmt(s.time.dt) + " exceeds the stability limit 2/sqrt(k_n/m_eff) = " + fmt(limit) + " of the normal spring (" +
-                  (wall_stiffer ? "disk-wall, m_eff = " + fmt(m) : "disk-disk, m_eff = " + fmt(m / 2)) + ")");
+              "dt = " + fmt(s.time.dt) + (s.time.dt == limit ? " is exactly" : " exceeds") + " the stability limit 2/sqrt(k_n/m_eff) = " + fmt(limit) + " of the normal spring (" +
+                  (wall_stiffer ? "disk-wall, m_eff = " + fmt(m) : "disk-disk, m_eff = " + fmt(m / 2)) + ")" +
+                  (s.time.dt == limit ? "; dt must be below it" : ""));
     const double t_c = std::min(contact_time(s.contact, m / 2), contact_time(s.wall, m));
     c.require(s.time.dt <= t_c / 2, "time.dt", s.time.dt,
               "fewer than 2 steps per contact (t_c = " + fmt(t_c) + ", so dt <= " + fmt(t_c / 2) + ")");
@@ -912,8 +916,13 @@ void check_physics(const Scene& s, const Checker& c) {
 
 void check_scene(const Scene& s, const Locator& where) {
   const Checker c(where);
+  // Issue 13: derived quantities (steps, cells, memory, energies) checked by include/vibrodem/limits.hpp.
+  const KeyWhere keys{[&](const std::string& k, const std::string& v) { return where.at(k, v); },
+                      [&](const std::string& k) { return where.written(k); }};
   check_ranges(s, c);
+  check_geometry_limits(s, keys);  // before check_fit counts lattice sites in integers
   check_physics(s, c);
+  check_derived_limits(s, keys);
 }
 
 }  // namespace
@@ -942,11 +951,22 @@ Scene parse_scene(const std::string& text, const std::string& source,
 }
 
 Scene load_scene(const std::string& path, const std::vector<std::string>& overrides) {
+  // Issue 13: say why a file cannot be read (missing, symlink loop, a folder, permission).
+  if (const std::string problem = io::input_problem(path); !problem.empty())
+    throw SceneError(path + ": cannot read scene file: " + problem);
   std::ifstream in(path, std::ios::binary);
   if (!in) throw SceneError(path + ": cannot open scene file: " + std::strerror(errno));
   std::ostringstream text;
   text << in.rdbuf();
   if (in.bad()) throw SceneError(path + ": cannot read scene file: " + std::strerror(errno));
+  // Issue 13: an empty (or truncated to nothing) scene file is refused, never run on defaults.
+  try {
+    if (toml::parse(text.str(), path).empty())
+      throw SceneError(path + ": the scene file sets no key (empty, or only comments); refusing to run on "
+                       "defaults alone (copy examples/default.toml and edit it)");
+  } catch (const toml::parse_error&) {
+    // parse_scene reports syntax errors with their line
+  }
   return parse_scene(text.str(), path, overrides);
 }
 

@@ -38,6 +38,8 @@ struct RunResult {
   std::int64_t checkpoints = 0;
   double checkpoint_seconds = 0.0;  // wall time spent writing checkpoints
   bool appended = false;    // resume continued the run's own H5MD file
+  std::string write_error;       // a frame or series could not be written (disk full, I/O error)
+  std::string checkpoint_error;  // the last checkpoint attempt failed ("" = it was written)
 };
 
 // Runs the scene to its end. A SimulationError stops the run: the output file keeps

@@ -8,6 +8,7 @@
 
 #include "long_run_commands.hpp"
 #include "sweep_commands.hpp"
+#include "vibrodem/io/output_path.hpp"
 #include "vibrodem/run.hpp"
 #include "vibrodem/scene.hpp"
 #include "vibrodem/simulation.hpp"
@@ -56,7 +57,7 @@ int main(int argc, char** argv) {
   vibrodem::RunOptions options;
 
   CLI::App* run = app.add_subcommand("run", "Run a scene");
-  run->add_option("scene", scene_path, "Scene file (TOML)")->required()->check(CLI::ExistingFile);
+  run->add_option("scene", scene_path, "Scene file (TOML)")->required();  // load_scene says why a file cannot be read
   run->add_option("--set", sets, "Override a scene key: KEY=VALUE (dotted TOML key)")->allow_extra_args(false);
   run->add_option("--threads", options.threads, "OpenMP threads (default: chosen from the number of disks)")
       ->check(CLI::Range(1, 256));
@@ -65,7 +66,7 @@ int main(int argc, char** argv) {
   run->add_flag("--quiet", options.quiet, "No progress on stderr");
 
   CLI::App* info = app.add_subcommand("info", "Print a scene's derived quantities as JSON");
-  info->add_option("scene", scene_path, "Scene file (TOML)")->required()->check(CLI::ExistingFile);
+  info->add_option("scene", scene_path, "Scene file (TOML)")->required();  // load_scene says why a file cannot be read
   info->add_option("--set", sets, "Override a scene key: KEY=VALUE")->allow_extra_args(false);
 
   const vibrodem::cli::SweepCommands sweep_commands(app);
@@ -74,7 +75,8 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    // Issue 13: every command-line error exits 2 as README says (--help and --version: 0).
+    return app.exit(e) == 0 ? 0 : 2;
   }
   if (long_run_commands.selected()) return long_run_commands.run();
   if (sweep_commands.selected()) return sweep_commands.run();
@@ -83,6 +85,9 @@ int main(int argc, char** argv) {
     if (*info) return cmd_info(scene);
     return cmd_run(scene, options);
   } catch (const vibrodem::SceneError& e) {
+    std::fprintf(stderr, "vibrodem: error: %s\n", e.what());
+    return 2;
+  } catch (const vibrodem::io::OutputPathError& e) {  // issue 13: found before the run
     std::fprintf(stderr, "vibrodem: error: %s\n", e.what());
     return 2;
   } catch (const std::exception& e) {

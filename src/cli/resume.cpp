@@ -8,6 +8,7 @@
 
 #include "long_run_commands.hpp"
 #include "vibrodem/io/checkpoint.hpp"
+#include "vibrodem/io/output_path.hpp"
 #include "vibrodem/scene.hpp"
 
 namespace vibrodem::cli {
@@ -32,6 +33,17 @@ int report_run(const RunResult& r, const RunOptions& options) {
     std::fprintf(stderr, "vibrodem: error: the run went numerically wrong and was stopped: %s\n",
                  r.error.c_str());
     return 3;
+  }
+  // Issue 13: an output that could not be written is one clear error (exit 1), not a success.
+  if (!r.write_error.empty() || !r.checkpoint_error.empty()) {
+    if (!r.write_error.empty())
+      std::fprintf(stderr, "vibrodem: error: the run stopped at step %lld: %s\n", static_cast<long long>(r.steps),
+                   r.write_error.c_str());
+    if (!r.checkpoint_error.empty())
+      std::fprintf(stderr, "vibrodem: error: the last checkpoint was not written: %s\n", r.checkpoint_error.c_str());
+    std::fprintf(stderr, "vibrodem: what was written before stays readable (the last complete frame%s)\n",
+                 r.checkpoints > 0 || !r.checkpoint.empty() ? " and the last complete checkpoint" : "");
+    return 1;
   }
   if (r.signal != 0) {
     const char* name = r.signal == SIGINT ? "SIGINT" : r.signal == SIGTERM ? "SIGTERM" : "a signal";
@@ -120,6 +132,9 @@ int LongRunCommands::run_resume() const {
     std::fflush(nullptr);
     std::_Exit(2);
   } catch (const SceneError& e) {
+    std::fprintf(stderr, "vibrodem: error: cannot resume %s: %s\n", checkpoint_.c_str(), e.what());
+    return 2;
+  } catch (const io::OutputPathError& e) {  // issue 13: an unusable output path, found before the run
     std::fprintf(stderr, "vibrodem: error: cannot resume %s: %s\n", checkpoint_.c_str(), e.what());
     return 2;
   } catch (const std::exception& e) {

@@ -1,5 +1,6 @@
 // Checkpoint files: HDF5 C API, atomic replacement, and a reader that checks every object before trusting it.
 #include "vibrodem/io/checkpoint.hpp"
+#include "vibrodem/io/output_path.hpp"
 
 #include <fcntl.h>
 #include <hdf5.h>
@@ -211,7 +212,9 @@ class Writer {
 
   [[noreturn]] void fail(const std::string& what) const {
     const std::string d = hdf5_detail();
-    throw CheckpointError(path_ + ": cannot write checkpoint: " + what + (d.empty() ? "" : ": " + d));
+    const std::string cause = io::cause_of_hdf5_error(d);  // issue 13: "No space left on device"
+    throw CheckpointError(path_ + ": cannot write checkpoint: " + (cause.empty() ? "" : cause + ": ") + what +
+                          (d.empty() ? "" : ": " + d));
   }
   hid_t check(hid_t id, const std::string& what) const {
     if (id < 0) fail(what);
@@ -337,9 +340,9 @@ class Reader {
   }
 
   void open() {
-    std::error_code ec;
-    if (!fs::exists(path_, ec)) throw CheckpointError(path_ + ": no such file");
-    if (!fs::is_regular_file(path_, ec)) throw CheckpointError(path_ + ": not a regular file");
+    // Issue 13: missing, a symlink loop, not a regular file or unreadable, each said as such.
+    if (const std::string problem = io::input_problem(path_); !problem.empty())
+      throw CheckpointError(path_ + ": " + problem);
     const htri_t is = H5Fis_hdf5(path_.c_str());
     if (is <= 0) {
       H5Eclear2(H5E_DEFAULT);
@@ -525,7 +528,9 @@ void for_each_column(P& p, F&& f) {
 
 void write_checkpoint(const std::string& path, const Checkpoint& c, std::int64_t version) {
   Silence silence;
-  const std::string tmp = path + ".tmp";
+  // Issue 13: never rename over a device, FIFO or folder; a symlink's target is replaced, the link stays.
+  const std::string target = io::replace_target(path);
+  const std::string tmp = io::temporary_for(target);
   {
     Writer w(tmp);
     try {
@@ -592,9 +597,10 @@ void write_checkpoint(const std::string& path, const Checkpoint& c, std::int64_t
   }
   fsync_path(tmp, false, tmp);
   std::error_code ec;
-  fs::rename(tmp, path, ec);
+  io::replace_target(target);  // still a regular file (or absent) just before the rename
+  fs::rename(tmp, target, ec);
   if (ec) throw CheckpointError(path + ": cannot rename " + tmp + " over it: " + ec.message());
-  const fs::path dir = fs::absolute(fs::path(path)).parent_path();
+  const fs::path dir = fs::absolute(fs::path(target)).parent_path();
   fsync_path(dir.string(), true, dir.string());
 }
 

@@ -1,5 +1,6 @@
 // H5mdWriter: H5MD 1.1 layout written with the HDF5 C API; every failure becomes a runtime_error.
 #include "vibrodem/io/h5md_writer.hpp"
+#include "vibrodem/io/output_path.hpp"
 
 #include <hdf5.h>
 
@@ -143,7 +144,8 @@ struct H5mdWriter::Impl {
 
   [[noreturn]] void fail(const std::string& what) const {
     std::string detail = hdf5_error_detail();
-    std::string msg = path + ": " + what;
+    const std::string cause = io::cause_of_hdf5_error(detail);  // issue 13: "No space left on device"
+    std::string msg = path + ": " + (cause.empty() ? "" : cause + ": ") + what;
     if (!detail.empty()) msg += ": " + detail;
     throw std::runtime_error(msg);
   }
