@@ -92,6 +92,6 @@ int main(int argc, char** argv) {
     return 2;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "vibrodem: error: %s\n", e.what());
-    return 1;
+    vibrodem::io::exit_after_write_error(1);  // issue 13: HDF5 may crash at exit after a failed write
   }
 }

@@ -41,9 +41,14 @@ int report_run(const RunResult& r, const RunOptions& options) {
                    r.write_error.c_str());
     if (!r.checkpoint_error.empty())
       std::fprintf(stderr, "vibrodem: error: the last checkpoint was not written: %s\n", r.checkpoint_error.c_str());
-    std::fprintf(stderr, "vibrodem: what was written before stays readable (the last complete frame%s)\n",
-                 r.checkpoints > 0 || !r.checkpoint.empty() ? " and the last complete checkpoint" : "");
-    return 1;
+    if (r.checkpoints > 0)
+      std::fprintf(stderr, "vibrodem: the trajectory keeps its frames up to the last complete one; checkpoint %s "
+                   "holds the last one written (continue with: vibrodem resume %s)\n", r.checkpoint.c_str(),
+                   r.checkpoint.c_str());
+    else
+      std::fprintf(stderr, "vibrodem: the trajectory keeps its frames up to the last complete one; no checkpoint "
+                   "was written\n");
+    io::exit_after_write_error(1);
   }
   if (r.signal != 0) {
     const char* name = r.signal == SIGINT ? "SIGINT" : r.signal == SIGTERM ? "SIGTERM" : "a signal";
@@ -139,7 +144,7 @@ int LongRunCommands::run_resume() const {
     return 2;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "vibrodem: error: %s\n", e.what());
-    return 1;
+    io::exit_after_write_error(1);  // issue 13: HDF5 may crash at exit after a failed write
   }
 }
 

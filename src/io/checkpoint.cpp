@@ -213,8 +213,8 @@ class Writer {
   [[noreturn]] void fail(const std::string& what) const {
     const std::string d = hdf5_detail();
     const std::string cause = io::cause_of_hdf5_error(d);  // issue 13: "No space left on device"
-    throw CheckpointError(path_ + ": cannot write checkpoint: " + (cause.empty() ? "" : cause + ": ") + what +
-                          (d.empty() ? "" : ": " + d));
+    if (!cause.empty()) throw CheckpointError(path_ + ": cannot write checkpoint: " + cause + " (" + what + ")");
+    throw CheckpointError(path_ + ": cannot write checkpoint: " + what + (d.empty() ? "" : ": " + d));
   }
   hid_t check(hid_t id, const std::string& what) const {
     if (id < 0) fail(what);

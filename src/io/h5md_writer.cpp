@@ -144,8 +144,10 @@ struct H5mdWriter::Impl {
 
   [[noreturn]] void fail(const std::string& what) const {
     std::string detail = hdf5_error_detail();
-    const std::string cause = io::cause_of_hdf5_error(detail);  // issue 13: "No space left on device"
-    std::string msg = path + ": " + (cause.empty() ? "" : cause + ": ") + what;
+    // Issue 13: a failed system call is reported by its cause alone ("No space left on device").
+    const std::string cause = io::cause_of_hdf5_error(detail);
+    if (!cause.empty()) throw io::WriteError(path + ": cannot write the H5MD file: " + cause + " (" + what + ")");
+    std::string msg = path + ": " + what;
     if (!detail.empty()) msg += ": " + detail;
     throw std::runtime_error(msg);
   }

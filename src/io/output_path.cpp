@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <cstdio>
 #include <climits>
 #include <cstdlib>
 #include <cstring>
@@ -168,6 +169,11 @@ std::string cause_of_hdf5_error(const std::string& detail) {
   if (at == std::string::npos) return "";
   const int err = std::atoi(detail.c_str() + at + 8);
   return err > 0 ? std::strerror(err) : "";
+}
+
+void exit_after_write_error(int code) {
+  std::fflush(nullptr);
+  std::_Exit(code);
 }
 
 }  // namespace vibrodem::io

@@ -46,4 +46,8 @@ void write_text_atomically(const std::string& path, const std::string& text);
 // strerror gives it ("No space left on device"), or "" when the text names no errno.
 std::string cause_of_hdf5_error(const std::string& detail);
 
+// Exits at once with `code` after flushing stdio, skipping HDF5's exit hook: HDF5 1.10 can
+// crash closing a file whose last flush failed (a full disk). For after a WriteError.
+[[noreturn]] void exit_after_write_error(int code);
+
 }  // namespace vibrodem::io
