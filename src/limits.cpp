@@ -164,9 +164,16 @@ void check_derived_limits(const Scene& s, const KeyWhere& where) {
   if (!(steps <= static_cast<double>(Limits::kMaxTotalSteps)) || !(steps >= 0.5)) {
     const std::vector<Suspect> long_side = duration_suspects(s);
     const std::vector<Suspect> dt_side = dt_suspects(s, d.dt);
-    const Suspect& by_duration = pick(where, long_side);
-    const Suspect& by_dt = pick(where, dt_side);
     const bool too_few = steps >= 0 && steps < 0.5;
+    // Too few steps: the key that made the run short (or dt long) pushed hardest the other way.
+    const auto invert = [&](std::vector<Suspect> v) {
+      if (too_few)
+        for (Suspect& x : v) x.factor = 1 / x.factor;
+      return v;
+    };
+    const std::vector<Suspect> long_blame = invert(long_side), dt_blame = invert(dt_side);
+    const Suspect& by_duration = pick(where, long_blame);
+    const Suspect& by_dt = pick(where, dt_blame);
     const bool blame_duration = too_few || !where.written(by_dt.key) ||
                                 (where.written(by_duration.key) && by_duration.factor >= by_dt.factor);
     const std::string what = "the run would be duration / dt = " + fmt(d.duration) + " / " + fmt(d.dt) + " = " +
