@@ -42,6 +42,10 @@ std::string final_target(const std::string& path, std::string& problem) {
     struct stat st {};
     if (lstat(p.c_str(), &st) != 0) {
       if (errno == ENOENT) return p;
+      if (errno == ENOTDIR) {
+        problem = "a part of " + folder_of(p) + " is not a folder";
+        return "";
+      }
       problem = std::strerror(errno);
       if (errno == ELOOP) problem = "symlink loop (" + problem + ")";
       return "";
