@@ -42,7 +42,7 @@ int cmd_info(const vibrodem::Scene& scene) {
 
 int cmd_run(const vibrodem::Scene& scene, vibrodem::RunOptions options) {
   options.handle_signals = true;  // SIGINT/SIGTERM: checkpoint and stop cleanly (exit 130/143)
-  return vibrodem::cli::report_run(vibrodem::run_scene(scene, options), options);
+  return vibrodem::io::leave(vibrodem::cli::report_run(vibrodem::run_scene(scene, options), options));
 }
 
 }  // namespace

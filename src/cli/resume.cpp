@@ -129,7 +129,7 @@ int LongRunCommands::run_resume() const {
         return 2;
       }
     }
-    return report_run(resume_run(checkpoint_, options), options);
+    return io::leave(report_run(resume_run(checkpoint_, options), options));
   } catch (const CheckpointError& e) {
     std::fprintf(stderr, "vibrodem: error: cannot resume: %s\n", e.what());
     // HDF5 1.10 cannot always shut down cleanly after meeting a corrupt object header (it

@@ -123,6 +123,7 @@ class Hid {
     id_ = -1;
   }
   hid_t get() const noexcept { return id_; }
+  void release() noexcept { id_ = -1; }  // forget without closing
 
  private:
   hid_t id_ = -1;
@@ -228,11 +229,11 @@ class Writer {
                 H5Fclose);
   }
   void close() {
-    if (file_.get() >= 0 && H5Fclose(file_.get()) < 0) {
-      file_ = Hid();
-      fail("close");
-    }
-    file_ = Hid();
+    // Issue 13: closed once, whatever happens; a second H5Fclose after a failed one (a full
+    // disk) crashes HDF5 1.10.
+    const hid_t f = file_.get();
+    file_.release();
+    if (f >= 0 && H5Fclose(f) < 0) fail("close");
   }
   hid_t root() const { return file_.get(); }
 

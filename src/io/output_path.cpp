@@ -168,11 +168,19 @@ void write_text_atomically(const std::string& path, const std::string& text) {
   }
 }
 
+static bool g_hdf5_write_failed = false;  // set by cause_of_hdf5_error
+
 std::string cause_of_hdf5_error(const std::string& detail) {
   const std::size_t at = detail.find("errno = ");
   if (at == std::string::npos) return "";
   const int err = std::atoi(detail.c_str() + at + 8);
+  g_hdf5_write_failed = g_hdf5_write_failed || err > 0;
   return err > 0 ? std::strerror(err) : "";
+}
+
+int leave(int code) {
+  if (g_hdf5_write_failed) exit_after_write_error(code);
+  return code;
 }
 
 void exit_after_write_error(int code) {

@@ -50,4 +50,8 @@ std::string cause_of_hdf5_error(const std::string& detail);
 // crash closing a file whose last flush failed (a full disk). For after a WriteError.
 [[noreturn]] void exit_after_write_error(int code);
 
+// `code`, or (when an HDF5 write failed in this process, see cause_of_hdf5_error) an exit at
+// once with it: HDF5 would try to close the failed file again at exit and crash.
+int leave(int code);
+
 }  // namespace vibrodem::io
