@@ -24,3 +24,17 @@ foreach(script ${cli_tests})
   add_test(NAME cli.${name} COMMAND bash ${script} $<TARGET_FILE:vibrodem> ${PROJECT_SOURCE_DIR})
   set_tests_properties(cli.${name} PROPERTIES LABELS "cli" TIMEOUT 600 SKIP_RETURN_CODE 77)
 endforeach()
+
+# Fuzz test of the input handling (issue 13): seeded mutated scenes and corrupted checkpoints
+# against the binary; fails on a signal, sanitizer report, hang, exit code outside {0, 2, 3}
+# or a nonsense success. CI runs it in the sanitizer build (.ci/run); VIBRODEM_FUZZ_CASES
+# sets the number of scene cases (default 300, plus a quarter as many checkpoints).
+if(DEFINED ENV{VIBRODEM_FUZZ_CASES})
+  set(VIBRODEM_FUZZ_CASES $ENV{VIBRODEM_FUZZ_CASES})
+else()
+  set(VIBRODEM_FUZZ_CASES 300)
+endif()
+add_test(NAME fuzz.inputs
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run_fuzz.sh $<TARGET_FILE:vibrodem> ${PROJECT_SOURCE_DIR}
+                 --cases ${VIBRODEM_FUZZ_CASES} --seed 1 --jobs 2)
+set_tests_properties(fuzz.inputs PROPERTIES LABELS "fuzz" TIMEOUT 2400)
