@@ -953,7 +953,7 @@ Scene parse_scene(const std::string& text, const std::string& source,
 Scene load_scene(const std::string& path, const std::vector<std::string>& overrides) {
   // Issue 13: say why a file cannot be read (missing, symlink loop, a folder, permission).
   if (const std::string problem = io::input_problem(path); !problem.empty())
-    throw SceneError(path + ": cannot read scene file: " + problem);
+    throw SceneError(path + ": cannot open scene file: " + problem);
   std::ifstream in(path, std::ios::binary);
   if (!in) throw SceneError(path + ": cannot open scene file: " + std::strerror(errno));
   std::ostringstream text;
