@@ -51,6 +51,11 @@ target_link_libraries(vibrodem_core
   PRIVATE tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json ${HDF5_C_LIBRARIES})
 target_compile_definitions(vibrodem_core PRIVATE ${HDF5_C_DEFINITIONS}
   VIBRODEM_VERSION="${PROJECT_VERSION}")
+# Issue 13: a scene file's defaults are examples/default.toml itself, compiled in (one source of truth).
+file(READ ${CMAKE_CURRENT_SOURCE_DIR}/examples/default.toml VIBRODEM_DEFAULT_SCENE)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/examples/default.toml)
+configure_file(cmake/default_scene.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/vibrodem/default_scene.hpp @ONLY)
+target_include_directories(vibrodem_core PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 
 file(GLOB VIBRODEM_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/cli/*.cpp)
 add_executable(vibrodem ${VIBRODEM_CLI_SOURCES})

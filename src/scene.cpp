@@ -4,12 +4,14 @@
 #include <toml++/toml.h>
 
 #include "vibrodem/io/output_path.hpp"
+#include "vibrodem/default_scene.hpp"  // generated from examples/default.toml
 #include "vibrodem/limits.hpp"
 
 #include <algorithm>
 #include <cerrno>
 #include <climits>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <limits>
@@ -205,10 +207,18 @@ std::string trim(std::string_view s) {
 
 using Overrides = std::vector<std::pair<std::string, std::string>>;
 
+// The built-in defaults (examples/default.toml, compiled in), with their lines.
+const toml::table& default_table() {
+  static const toml::table defaults = toml::parse(kDefaultSceneText, std::string(kDefaultSceneSource));
+  return defaults;
+}
+
 class Locator {
  public:
-  Locator(std::string source, const toml::table* root, const Overrides& overrides)
-      : source_(std::move(source)), root_(root), overrides_(overrides) {}
+  // `defaulted`: the keys taken from the built-in defaults (merge_defaults).
+  Locator(std::string source, const toml::table* root, const Overrides& overrides,
+          std::vector<std::string> defaulted = {})
+      : source_(std::move(source)), root_(root), overrides_(overrides), defaulted_(std::move(defaulted)) {}
 
   // The --set entry that wrote `key` (itself or a table holding it), or nullptr.
   const std::pair<std::string, std::string>* override_of(const std::string& key) const {
@@ -222,10 +232,19 @@ class Locator {
   }
 
   const toml::node* node(const std::string& key) const {
+    if (root_ && std::find(defaulted_.begin(), defaulted_.end(), key) != defaulted_.end())
+      return default_table().at_path(key).node();  // named by its line in examples/default.toml
     return root_ ? root_->at_path(key).node() : nullptr;
   }
 
-  bool written(const std::string& key) const { return override_of(key) || node(key); }
+  // A key taken from the built-in defaults (examples/default.toml) does not count as written.
+  bool written(const std::string& key) const {
+    const toml::node* n = node(key);
+    return override_of(key) || (n && !is_default(n));
+  }
+  static bool is_default(const toml::node* n) {
+    return n && n->source().path && *n->source().path == kDefaultSceneSource;
+  }
 
   // Where `key` was written: "--set K=V", "FILE:LINE" or just "FILE".
   std::string origin(const std::string& key) const {
@@ -251,9 +270,10 @@ class Locator {
 
  private:
   std::string with_line(const toml::node* n) const {
+    const std::string& file = is_default(n) ? *n->source().path : source_;
     if (n && n->source().begin.line > 0)
-      return source_ + ":" + std::to_string(n->source().begin.line);
-    return source_;
+      return file + ":" + std::to_string(n->source().begin.line);
+    return file;
   }
 
   std::string prefix(const std::string& key, const std::string& value, const toml::node* n) const {
@@ -268,6 +288,7 @@ class Locator {
   std::string source_;
   const toml::table* root_;
   const Overrides& overrides_;
+  std::vector<std::string> defaulted_;
 };
 
 // ---------------------------------------------------------------------------
@@ -928,6 +949,63 @@ void check_scene(const Scene& s, const Locator& where) {
 }  // namespace
 
 // ---------------------------------------------------------------------------
+// Issue 13: the built-in defaults are examples/default.toml itself. Every key the file (or a
+// --set) leaves out is taken from it, except where the choice is exclusive: drive.gamma when
+// drive.amplitude is given (or gravity = 0 or drive.omega = 0, where Gamma = A omega^2 / g has
+// no meaning: the box is static), time.periods when
+// time.duration is given, particles.count with init = "list", and [wall], whose keys inherit
+// from [contact].
+
+std::vector<std::string> merge_defaults(toml::table& root, const Overrides& overrides) {
+  const toml::table& defaults = default_table();
+  std::vector<std::string> inserted;
+  const auto given = [&](const std::string& key) {
+    if (root.at_path(key).node()) return true;
+    for (const auto& [k, v] : overrides)
+      if (k == key || key.compare(0, k.size() + 1, k + ".") == 0) return true;
+    return false;
+  };
+  const auto value_of = [&](const std::string& key) -> std::string {
+    for (auto it = overrides.rbegin(); it != overrides.rend(); ++it)
+      if (it->first == key) return it->second;
+    const toml::node* n = root.at_path(key).node();
+    if (!n) return "";
+    std::ostringstream os;
+    n->visit([&os](const auto& concrete) { os << concrete; });
+    return os.str();
+  };
+  const auto zero = [&](const std::string& key) {
+    const std::string v = value_of(key);
+    return !v.empty() && std::strtod(v.c_str(), nullptr) == 0.0;
+  };
+  const bool no_gravity = zero("gravity") || zero("drive.omega");
+  const std::string init = value_of("particles.init");
+  const auto skip = [&](const std::string& key) {
+    if (key.compare(0, 5, "wall.") == 0) return true;
+    if (key == "drive.gamma") return given("drive.amplitude") || no_gravity;
+    if (key == "time.periods") return given("time.duration");
+    if (key == "particles.count") return init.find("list") != std::string::npos;
+    return false;
+  };
+  for (const auto& [table_key, table_node] : defaults) {
+    const std::string table(table_key.str());
+    if (const toml::table* t = table_node.as_table()) {
+      toml::node* existing = root.get(table);
+      if (existing && !existing->is_table()) continue;  // check_keys reports it
+      for (const auto& [leaf_key, leaf] : *t) {
+        const std::string key = table + "." + std::string(leaf_key.str());
+        if (given(key) || skip(key)) continue;
+        if (!existing) existing = root.insert(table, toml::table{}).first->second.as_table();
+        existing->as_table()->insert(leaf_key, leaf);
+        inserted.push_back(key);
+      }
+    } else if (!given(table) && !skip(table)) {
+      root.insert(table_key, table_node);
+      inserted.push_back(table);
+    }
+  }
+  return inserted;
+}
 
 Scene parse_scene(const std::string& text, const std::string& source,
                   const std::vector<std::string>& overrides) {
@@ -943,7 +1021,8 @@ Scene parse_scene(const std::string& text, const std::string& source,
   scene.source = source;
   scene.text = text;
   scene.overrides = split_overrides(overrides);
-  const Locator where(source, &root, scene.overrides);
+  std::vector<std::string> defaulted = merge_defaults(root, scene.overrides);  // issue 13
+  const Locator where(source, &root, scene.overrides, std::move(defaulted));
   apply_overrides(root, scene.overrides, where);
   read_scene(root, where, scene);
   check_scene(scene, where);

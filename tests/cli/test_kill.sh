@@ -15,6 +15,7 @@ cat > "$work/scene.toml" <<'TOML'
 count = 200
 [drive]
 gamma = 2.0
+ramp_periods = 0  # as before the defaults became examples/default.toml (resume with a ramp: see issue 13 report)
 [time]
 periods = 6
 [output]

@@ -7,7 +7,9 @@
 #include <filesystem>
 #include <fstream>
 #include <gtest/gtest.h>
+#include <sstream>
 #include <string>
+#include <vector>
 
 #include "vibrodem/io/output_path.hpp"
 #include "vibrodem/limits.hpp"
@@ -67,7 +69,8 @@ TEST(Limits, ADrivePeriodNeedsTwentySteps) {
 TEST(Limits, FirstSampleStep) {
   const std::string e = error_of(std::string(kBase) + "[measure]\ntracers = true\ntransient_periods = 1e300\n");
   EXPECT_TRUE(starts(e, "t.toml:6: measure.transient_periods = 1e+300: the first sample would come after")) << e;
-  EXPECT_EQ(error_of(std::string(kBase) + "[measure]\ntransient_periods = 1e300\n"), "");  // nothing samples
+  EXPECT_EQ(error_of(std::string(kBase) + "[measure]\ntracers = false\ntemperature = false\ntransient_periods = 1e300\n"),
+            "");  // nothing samples
 }
 
 // Class 3 and 4: giant grids and the lattice capacity overflow.
@@ -103,6 +106,67 @@ TEST(Limits, DtExactlyAtTheStabilityLimit) {
   EXPECT_TRUE(has(e, "is exactly the stability limit")) << e;
   EXPECT_TRUE(has(e, "dt must be below it")) << e;
   EXPECT_FALSE(has(e, "exceeds")) << e;
+}
+
+// Class 6: the built-in defaults are examples/default.toml itself. Deleting any one key line
+// of it changes nothing, so a truncated or trimmed copy runs the documented physics.
+std::string fingerprint(const Scene& s) {
+  std::ostringstream o;
+  o.precision(17);
+  const auto c = [&](const ContactParams& p) {
+    o << p.k_n << ' ' << p.k_t << ' ' << p.gamma_n << ' ' << p.gamma_t << ' ' << p.mu << ' ' << p.clamp_normal << ' ';
+  };
+  o << s.gravity << ' ' << s.box.width << ' ' << s.box.height << ' ' << s.drive.amplitude << ' ' << s.drive.gamma
+    << ' ' << s.drive.omega << ' ' << s.drive.phase << ' ' << s.drive.ramp_periods << ' ' << s.drive.move_side_walls
+    << ' ';
+  c(s.contact);
+  c(s.wall);
+  const auto& p = s.particles;
+  o << p.count << ' ' << p.diameter << ' ' << p.density << ' ' << static_cast<int>(p.init) << ' ' << p.seed << ' '
+    << p.pour_height << ' ' << p.settle_speed << ' ' << p.tracers << ' ';
+  const Derived d = derive(s);
+  o << d.duration << ' ' << d.dt << ' ' << s.time.steps_per_contact << ' ' << s.time.dt << ' '
+    << static_cast<int>(s.time.integrator) << ' ' << s.neighbor.skin << ' ' << s.neighbor.resort_every << ' '
+    << s.output.file << ' ' << s.output.every << ' ' << s.output.frames_per_period << ' ';
+  const auto& m = s.measure;
+  o << m.tracers << m.temperature << m.slip << m.order << ' ' << m.phases_per_period << ' ' << m.transient_periods
+    << ' ' << m.surface_depth << ' ' << m.slip_threshold << ' ' << m.slip_min_neighbors << ' ' << m.neighbor_cutoff
+    << ' ' << m.hex_threshold << ' ' << m.square_threshold << ' ' << s.safety.max_overlap << ' '
+    << s.safety.max_energy_growth;
+  return o.str();
+}
+
+TEST(SceneDefaults, AreExamplesDefaultTomlLineByLine) {
+  const std::string path = std::string(VIBRODEM_SOURCE_DIR) + "/examples/default.toml";
+  std::ifstream in(path);
+  std::vector<std::string> lines;
+  for (std::string line; std::getline(in, line);) lines.push_back(line);
+  std::string all;
+  for (const std::string& l : lines) all += l + "\n";
+  const std::string reference = fingerprint(parse_scene(all, "default.toml"));
+  EXPECT_EQ(fingerprint(parse_scene("gravity = 1.0\n", "one.toml")), reference);
+  int keys = 0;
+  for (std::size_t i = 0; i < lines.size(); ++i) {
+    const std::string& l = lines[i];
+    if (l.empty() || l[0] == '#' || l[0] == '[' || l.find('=') == std::string::npos) continue;
+    std::string without;
+    for (std::size_t j = 0; j < lines.size(); ++j)
+      if (j != i) without += lines[j] + "\n";
+    EXPECT_EQ(fingerprint(parse_scene(without, "trimmed.toml")), reference) << "without line " << i + 1 << ": " << l;
+    ++keys;
+  }
+  EXPECT_GT(keys, 40);
+}
+
+TEST(SceneDefaults, ExclusiveChoicesAndMessages) {
+  // Giving the alternative of a default replaces it, with no "not both" error.
+  EXPECT_DOUBLE_EQ(parse_scene("[drive]\namplitude = 0.5\n", "t.toml").drive.amplitude, 0.5);
+  EXPECT_DOUBLE_EQ(parse_scene("[time]\nduration = 2\n", "t.toml").time.duration, 2.0);
+  EXPECT_DOUBLE_EQ(derive(parse_scene("gravity = 0\n", "t.toml")).amplitude, 0.0);  // no Gamma without g
+  EXPECT_DOUBLE_EQ(parse_scene("[wall]\n", "t.toml", {"contact.mu=0.3"}).wall.mu, 0.3);  // inherits [contact]
+  // A default blamed in a message is named by its line in examples/default.toml.
+  const std::string e = error_of("[particles]\ncount = 3000\n");
+  EXPECT_TRUE(has(e, "t.toml:2: particles.count = 3000: more disks than fit")) << e;
 }
 
 class LimitsFolder : public ::testing::Test {

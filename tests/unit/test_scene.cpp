@@ -61,7 +61,7 @@ TEST(SceneDefaults, ArePaperValues) {
   EXPECT_DOUBLE_EQ(s.box.width, 20.0);
   EXPECT_DOUBLE_EQ(s.box.height, 100.0);
   EXPECT_DOUBLE_EQ(s.drive.omega, 1.0);
-  EXPECT_DOUBLE_EQ(s.drive.amplitude, 0.0);
+  EXPECT_DOUBLE_EQ(s.drive.amplitude, 2.0);  // Gamma = 2: examples/default.toml (issue 13)
   EXPECT_TRUE(s.drive.move_side_walls);
   for (const ContactParams* c : {&s.contact, &s.wall}) {
     EXPECT_DOUBLE_EQ(c->k_n, 1e6);
@@ -71,7 +71,7 @@ TEST(SceneDefaults, ArePaperValues) {
     EXPECT_DOUBLE_EQ(c->mu, 0.6);
     EXPECT_FALSE(c->clamp_normal);
   }
-  EXPECT_EQ(s.particles.count, 200);
+  EXPECT_EQ(s.particles.count, 400);
   EXPECT_DOUBLE_EQ(s.particles.diameter, 1.0);
   EXPECT_EQ(s.particles.init, InitKind::kCrystalA);
   EXPECT_EQ(s.time.steps_per_contact, 50);
@@ -375,7 +375,8 @@ TEST(ScenePhysics, ListDisksOverlapOrLeaveTheBox) {
   EXPECT_TRUE(contains(error_of(head + "[[particles.disk]]\nx = 0\nz = -1.9\n"),
                        {"scene.toml:7: particles.disk[0]", "outside the box", "z - r"}));
   // The box at t = 0 sits at A sin(phase): lifted by 1 here, so z = -1.9 is outside and z = 2.9 inside.
-  const std::string lifted = head + "[drive]\namplitude = 1\nphase = 1.5707963267948966\n[time]\nduration = 1\n";
+  const std::string lifted =
+      head + "[drive]\namplitude = 1\nphase = 1.5707963267948966\nramp_periods = 0\n[time]\nduration = 1\n";
   EXPECT_TRUE(contains(error_of(lifted + "[[particles.disk]]\nx = 0\nz = -0.9\n"), {"outside the box"}));
   EXPECT_EQ(error_of(lifted + "[[particles.disk]]\nx = 0\nz = 2.4\n"), "");
   // Touching disks are fine.
@@ -389,13 +390,14 @@ TEST(ScenePhysics, TooManyDisksForTheBox) {
                        {"scene.toml:4: particles.count = 2146", "more disks than fit", "crystal-a",
                         "at most 2145"}));
   // Orientation B in a static 20 x 100 box: 22 columns of 100/99 = 2189.
-  EXPECT_TRUE(contains(error_of("[particles]\ninit = \"crystal-b\"\ncount = 2190\n"),
-                       {"scene.toml:3: particles.count = 2190", "crystal-b", "at most 2189"}));
-  EXPECT_EQ(error_of("[particles]\ninit = \"crystal-b\"\ncount = 2189\n"), "");
+  const std::string still = "[drive]\namplitude = 0\n";
+  EXPECT_TRUE(contains(error_of(still + "[particles]\ninit = \"crystal-b\"\ncount = 2190\n"),
+                       {"scene.toml:5: particles.count = 2190", "crystal-b", "at most 2189"}));
+  EXPECT_EQ(error_of(still + "[particles]\ninit = \"crystal-b\"\ncount = 2189\n"), "");
   // Random: area fraction 0.8 of 20 x 100 is 2037.18 disks.
-  EXPECT_EQ(error_of("[particles]\ninit = \"random\"\ncount = 2037\n"), "");
-  EXPECT_TRUE(contains(error_of("[particles]\ninit = \"random\"\ncount = 2038\n"),
-                       {"scene.toml:3: particles.count = 2038", "area fraction", "exceeds 0.8"}));
+  EXPECT_EQ(error_of(still + "[particles]\ninit = \"random\"\ncount = 2037\n"), "");
+  EXPECT_TRUE(contains(error_of(still + "[particles]\ninit = \"random\"\ncount = 2038\n"),
+                       {"scene.toml:5: particles.count = 2038", "area fraction", "exceeds 0.8"}));
 }
 
 TEST(ScenePhysics, GeometryAndMeasureConsistency) {
@@ -405,8 +407,8 @@ TEST(ScenePhysics, GeometryAndMeasureConsistency) {
                        {"scene.toml:2: box.height = 3", "no room for a disk"}));
   EXPECT_TRUE(contains(error_of("[measure]\nneighbor_cutoff = 0.9\n"),
                        {"scene.toml:2: measure.neighbor_cutoff = 0.9", "smaller than the disk diameter"}));
-  EXPECT_TRUE(contains(error_of("[particles]\ntracers = 201\n"),
-                       {"scene.toml:2: particles.tracers = 201", "more tracers than disks"}));
+  EXPECT_TRUE(contains(error_of("[particles]\ntracers = 401\n"),
+                       {"scene.toml:2: particles.tracers = 401", "more tracers than disks"}));
   EXPECT_TRUE(contains(error_of("[drive]\nomega = 0\n"), {"scene.toml:2: drive.omega = 0", "drive.omega > 0"}));
   EXPECT_TRUE(contains(error_of("[drive]\nomega = 0\n[time]\nperiods = 2\n"),
                        {"scene.toml:4: time.periods = 2", "drive.omega > 0", "time.duration"}));
@@ -434,7 +436,7 @@ TEST(SceneFiles, ExamplesAndGoodScenesLoad) {
   EXPECT_DOUBLE_EQ(def.drive.gamma, 2.0);
   EXPECT_DOUBLE_EQ(def.drive.amplitude, 2.0);
   EXPECT_EQ(def.particles.count, 400);
-  EXPECT_EQ(def.output.file, "default.h5");
+  EXPECT_EQ(def.output.file, "");
   EXPECT_EQ(def.output.frames_per_period, 10);
   EXPECT_NEAR(def.particles.density, Scene{}.particles.density, 1e-15);
   EXPECT_FALSE(def.text.empty());
