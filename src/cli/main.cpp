@@ -90,6 +90,9 @@ int main(int argc, char** argv) {
   } catch (const vibrodem::io::OutputPathError& e) {  // issue 13: found before the run
     std::fprintf(stderr, "vibrodem: error: %s\n", e.what());
     return 2;
+  } catch (const vibrodem::SimulationError& e) {  // issue 13: numerics failing at setup: 3, not 1
+    std::fprintf(stderr, "vibrodem: error: the run went numerically wrong at its start: %s\n", e.what());
+    return 3;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "vibrodem: error: %s\n", e.what());
     vibrodem::io::exit_after_write_error(1);  // issue 13: HDF5 may crash at exit after a failed write

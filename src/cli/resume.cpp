@@ -10,6 +10,7 @@
 #include "vibrodem/io/checkpoint.hpp"
 #include "vibrodem/io/output_path.hpp"
 #include "vibrodem/scene.hpp"
+#include "vibrodem/simulation.hpp"
 
 namespace vibrodem::cli {
 
@@ -142,6 +143,10 @@ int LongRunCommands::run_resume() const {
   } catch (const io::OutputPathError& e) {  // issue 13: an unusable output path, found before the run
     std::fprintf(stderr, "vibrodem: error: cannot resume %s: %s\n", checkpoint_.c_str(), e.what());
     return 2;
+  } catch (const SimulationError& e) {  // issue 13: numerics failing at setup: 3, not 1
+    std::fprintf(stderr, "vibrodem: error: cannot resume %s: the state went numerically wrong: %s\n",
+                 checkpoint_.c_str(), e.what());
+    return 3;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "vibrodem: error: %s\n", e.what());
     io::exit_after_write_error(1);  // issue 13: HDF5 may crash at exit after a failed write
