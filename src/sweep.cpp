@@ -20,6 +20,7 @@
 #include <sstream>
 #include <toml++/toml.h>
 
+#include "vibrodem/io/output_path.hpp"
 #include "vibrodem/run.hpp"
 
 namespace vibrodem {
@@ -122,14 +123,23 @@ std::string read_text(const fs::path& path) {
   return s.str();
 }
 
+// Issue 13: never renamed over a device, FIFO or folder; a write error names the file and cause.
 void write_atomically(const fs::path& path, const std::string& text) {
-  const fs::path tmp = path.string() + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    out << text;
-    if (!out) throw std::runtime_error(tmp.string() + ": cannot write: " + std::strerror(errno));
+  io::write_text_atomically(path.string(), text);
+}
+
+// The sweep's output folder: created with its parents; refused (SweepError, exit 2) when a
+// part of it is not a folder or it cannot be written.
+void create_sweep_folder(const fs::path& out) {
+  std::error_code ec;
+  fs::create_directories(out, ec);
+  if (ec) throw SweepError(out.string() + ": cannot create the sweep folder: " + ec.message());
+  if (!fs::is_directory(out)) throw SweepError(out.string() + ": the sweep output is not a folder");
+  try {
+    io::check_output_path((out / "points.json").string(), "sweep output");
+  } catch (const io::OutputPathError& e) {
+    throw SweepError(e.what());
   }
-  fs::rename(tmp, path);
 }
 
 // The last `lines` lines of a text file (at most 4 kB).
@@ -448,7 +458,7 @@ SweepReport run_sweep(const Sweep& sweep, const SweepOptions& options) {
     return report;
   }
 
-  fs::create_directories(out);
+  create_sweep_folder(out);  // issue 13: checked up front (exit 2), not an exception mid-sweep
   {
     Json points = Json::array();
     for (const SweepPoint& p : sweep.points) points.push_back(sweep_point_record(sweep, p));

@@ -81,6 +81,12 @@ expect 2 "--checkpoint nope/ck2.h5: the folder nope" -- "$bin" resume ck.h5 --pe
 expect 2 "--output nope/t.h5: the folder nope" -- "$bin" resume ck.h5 --periods 0.15 --output nope/t.h5
 expect 2 "--summary nope/s.json: the folder nope" -- "$bin" resume ck.h5 --periods 0.15 --summary nope/s.json
 
+# Sweep folders: a file where the folder should be, or a folder under a file, is refused (exit 2).
+cp "$scene" base.toml
+printf 'base = "base.toml"\noutput = "plainfile"\n[set]\n"time.periods" = 0.05\n"particles.count" = 40\n' >sweep.toml
+expect 2 "plainfile: .*(not a folder|cannot create the sweep folder)" -- "$bin" sweep sweep.toml --quiet
+expect 2 "cannot create the sweep folder" -- "$bin" sweep sweep.toml --quiet --output plainfile/sub
+
 # A read-only folder: a read-only tmpfs as root (root writes through mode 555), else mode 555.
 mkdir rofolder
 if [ "$(id -u)" = 0 ]; then
@@ -107,6 +113,7 @@ if [ -n "$ro" ]; then
     "$bin" resume ck.h5 --periods 0.15 --output rofolder/t.h5
   # Resuming a checkpoint in a read-only folder: it would be replaced there, so refused.
   expect 2 "checkpoint rofolder/ck.h5: .*not writable" -- "$bin" resume rofolder/ck.h5 --periods 0.15
+  expect 2 "rofolder/sw.*(not writable|cannot create the sweep folder)" -- "$bin" sweep sweep.toml --quiet --output rofolder/sw
 else
   echo "test_output_paths.sh: SKIP read-only folder part: cannot mount a read-only tmpfs nor chmod 555" >&2
 fi
