@@ -7,8 +7,11 @@
 #include <nlohmann/json.hpp>
 
 #include "long_run_commands.hpp"
+#include "write_error_exit.hpp"
 #include "vibrodem/io/checkpoint.hpp"
+#include "vibrodem/io/output_path.hpp"
 #include "vibrodem/scene.hpp"
+#include "vibrodem/simulation.hpp"
 
 namespace vibrodem::cli {
 
@@ -32,6 +35,22 @@ int report_run(const RunResult& r, const RunOptions& options) {
     std::fprintf(stderr, "vibrodem: error: the run went numerically wrong and was stopped: %s\n",
                  r.error.c_str());
     return 3;
+  }
+  // Issue 13: an output that could not be written is one clear error (exit 1), not a success.
+  if (!r.write_error.empty() || !r.checkpoint_error.empty()) {
+    if (!r.write_error.empty())
+      std::fprintf(stderr, "vibrodem: error: the run stopped at step %lld: %s\n", static_cast<long long>(r.steps),
+                   r.write_error.c_str());
+    if (!r.checkpoint_error.empty())
+      std::fprintf(stderr, "vibrodem: error: the last checkpoint was not written: %s\n", r.checkpoint_error.c_str());
+    if (r.checkpoints > 0)
+      std::fprintf(stderr, "vibrodem: the trajectory keeps its frames up to the last complete one; checkpoint %s "
+                   "holds the last one written (continue with: vibrodem resume %s)\n", r.checkpoint.c_str(),
+                   r.checkpoint.c_str());
+    else
+      std::fprintf(stderr, "vibrodem: the trajectory keeps its frames up to the last complete one; no checkpoint "
+                   "was written\n");
+    exit_after_write_error(1);
   }
   if (r.signal != 0) {
     const char* name = r.signal == SIGINT ? "SIGINT" : r.signal == SIGTERM ? "SIGTERM" : "a signal";
@@ -112,7 +131,7 @@ int LongRunCommands::run_resume() const {
         return 2;
       }
     }
-    return report_run(resume_run(checkpoint_, options), options);
+    return leave(report_run(resume_run(checkpoint_, options), options));
   } catch (const CheckpointError& e) {
     std::fprintf(stderr, "vibrodem: error: cannot resume: %s\n", e.what());
     // HDF5 1.10 cannot always shut down cleanly after meeting a corrupt object header (it
@@ -122,9 +141,16 @@ int LongRunCommands::run_resume() const {
   } catch (const SceneError& e) {
     std::fprintf(stderr, "vibrodem: error: cannot resume %s: %s\n", checkpoint_.c_str(), e.what());
     return 2;
+  } catch (const io::OutputPathError& e) {  // issue 13: an unusable output path, found before the run
+    std::fprintf(stderr, "vibrodem: error: cannot resume %s: %s\n", checkpoint_.c_str(), e.what());
+    return 2;
+  } catch (const SimulationError& e) {  // issue 13: numerics failing at setup: 3, not 1
+    std::fprintf(stderr, "vibrodem: error: cannot resume %s: the state went numerically wrong: %s\n",
+                 checkpoint_.c_str(), e.what());
+    return 3;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "vibrodem: error: %s\n", e.what());
-    return 1;
+    exit_after_write_error(1);  // issue 13: HDF5 may crash at exit after a failed write
   }
 }
 

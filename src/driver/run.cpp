@@ -7,7 +7,6 @@
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -17,6 +16,7 @@
 #include "vibrodem/driver/progress.hpp"
 #include "vibrodem/io/checkpoint.hpp"
 #include "vibrodem/io/h5md_writer.hpp"
+#include "vibrodem/io/output_path.hpp"
 #include "vibrodem/observers/observer_set.hpp"
 #include "vibrodem/safety.hpp"
 #include "vibrodem/simulation.hpp"
@@ -27,6 +27,16 @@ namespace {
 using driver::FramePlan;
 using driver::StopSignals;
 
+// Issue 13: a kinetic energy that overflowed is a numerical failure, not a result.
+void check_finite_energy(const Simulation& sim) {
+  const double e = sim.kinetic_energy();
+  if (std::isfinite(e)) return;
+  char msg[160];
+  std::snprintf(msg, sizeof msg, "step %lld, t = %.6g: the kinetic energy is %g (not finite)",
+                static_cast<long long>(sim.step_count()), sim.time(), e);
+  throw SimulationError(msg);
+}
+
 // One segment of a run (from t = 0, or from a checkpoint): the engine, its outputs and the
 // counters of the time loop.
 class RunLoop {
@@ -35,6 +45,7 @@ class RunLoop {
   RunResult run();
 
  private:
+  void check_output_paths() const;
   void plan_outputs();
   void open_output();
   void observe(bool snapshot_current);
@@ -42,6 +53,7 @@ class RunLoop {
   void write_checkpoint_file();
   void step_loop(const StopSignals& signals);
   void stop_on_error(const SimulationError& e);
+  void finish_output();
   void fill_result();
   nlohmann::ordered_json summary() const;
 
@@ -76,6 +88,8 @@ RunLoop::RunLoop(const Scene& scene, const RunOptions& options, const Checkpoint
                  const std::string& from_path)
     : scene_(scene), options_(options), from_(from), from_path_(from_path) {
   result_.output = options.output.empty() ? (from ? from->run.output : scene.output.file) : options.output;
+  checkpoint_path_ = !options.checkpoint.empty() ? options.checkpoint : (from ? from_path : scene.checkpoint.file);
+  check_output_paths();
   t_setup_ = wall_clock();
   // On resume the disks come from the checkpoint (no initial state is built) and
   // load_state then overwrites every bit of the engine.
@@ -97,6 +111,14 @@ RunLoop::RunLoop(const Scene& scene, const RunOptions& options, const Checkpoint
   checkpoint_step_ = from ? sim_->step_count() : -1;
 }
 
+// Issue 13: every output path is checked before anything runs (io/output_path.hpp).
+void RunLoop::check_output_paths() const {
+  io::check_output_path(result_.output, options_.output.empty() ? "output.file" : "--output");
+  io::check_output_path(checkpoint_path_,
+                        !options_.checkpoint.empty() ? "--checkpoint" : from_ ? "checkpoint" : "checkpoint.file");
+  io::check_output_path(options_.summary, "--summary");
+}
+
 // The run's end, its frame steps and its checkpoint steps.
 void RunLoop::plan_outputs() {
   d_ = &sim_->derived();
@@ -104,8 +126,6 @@ void RunLoop::plan_outputs() {
   frame_plan_.emplace(scene_, *d_);
   next_frame_ = from_ ? from_->run.next_frame_step : frame_plan_->next_after(0);
   last_frame_step_ = from_ ? from_->run.last_frame_step : 0;
-  checkpoint_path_ =
-      !options_.checkpoint.empty() ? options_.checkpoint : (from_ ? from_path_ : scene_.checkpoint.file);
   checkpoint_every_ =
       scene_.checkpoint.every_periods > 0 && d_->period > 0
           ? std::max<std::int64_t>(1, std::llround(scene_.checkpoint.every_periods * d_->steps_per_period))
@@ -147,7 +167,8 @@ void RunLoop::observe(bool snapshot_current) {
 }
 
 // A checkpoint of the state after every output due at the current step; a failure is a
-// warning (the previous checkpoint is intact; the run goes on).
+// warning (the previous checkpoint is intact; the run goes on; an error at the end if the
+// last one failed).
 void RunLoop::save_checkpoint() {
   if (checkpoint_path_.empty()) return;
   const double t = wall_clock();
@@ -155,8 +176,10 @@ void RunLoop::save_checkpoint() {
     write_checkpoint_file();
     checkpoint_step_ = sim_->step_count();
     ++result_.checkpoints;
+    result_.checkpoint_error.clear();
   } catch (const std::exception& e) {
     std::fprintf(stderr, "vibrodem: warning: checkpoint not written: %s\n", e.what());
+    result_.checkpoint_error = e.what();
   }
   result_.checkpoint_seconds += wall_clock() - t;
 }
@@ -194,6 +217,7 @@ void RunLoop::step_loop(const StopSignals& signals) {
       const std::int64_t chunk = std::min<std::int64_t>(target - sim.step_count(), 4096);
       sim.advance(chunk);
       guard_->check(sim);
+      check_finite_energy(sim);  // issue 13: infinite kinetic energy is a numerical failure
       sim.fill_snapshot(last_good_);
       progress_->update(sim.step_count());
     }
@@ -226,9 +250,25 @@ void RunLoop::step_loop(const StopSignals& signals) {
 void RunLoop::stop_on_error(const SimulationError& e) {
   result_.error = e.what();
   if (!writer_) return;
-  if (last_good_.step > last_frame_step_) writer_->write_frame(last_good_);
-  writer_->write_observable("stopped_on_error", last_good_.step, last_good_.time, 1.0);
-  writer_->flush();
+  try {
+    if (last_good_.step > last_frame_step_) writer_->write_frame(last_good_);
+    writer_->write_observable("stopped_on_error", last_good_.step, last_good_.time, 1.0);
+    writer_->flush();
+  } catch (const std::runtime_error& w) {
+    result_.write_error = w.what();
+  }
+}
+
+// Profile and summary scalars into the file; a write error is recorded, not thrown.
+void RunLoop::finish_output() {
+  try {
+    if (writer_ && observers_->active()) {
+      writer_->write_observables(observers_->finish_rows());
+      writer_->flush();
+    }
+  } catch (const std::runtime_error& e) {
+    result_.write_error = e.what();
+  }
 }
 
 void RunLoop::fill_result() {
@@ -241,7 +281,7 @@ void RunLoop::fill_result() {
       result_.wall_seconds > 0 ? result_.steps * static_cast<double>(result_.particles) / result_.wall_seconds
                                : 0.0;
   result_.kinetic_energy = sim.kinetic_energy();
-  result_.frames = writer_ ? writer_->frames_written() : 0;
+  if (writer_) result_.frames = writer_->frames_written();
   result_.neighbor_rebuilds = sim.rebuilds();
   result_.bytes = sim.bytes();
 }
@@ -268,7 +308,10 @@ nlohmann::ordered_json RunLoop::summary() const {
   j["output"] = r.output;
   j["gamma"] = d_->gamma;
   j["k_m"] = d_->k_m;
-  j["completed"] = r.error.empty() && r.signal == 0;
+  // Issue 13: a run that did not reach its end (0 steps, a write error) is never "completed".
+  j["completed"] = r.error.empty() && r.signal == 0 && r.write_error.empty() && total_ > 0 && r.steps == total_;
+  if (!r.write_error.empty()) j["write_error"] = r.write_error;
+  if (!r.checkpoint_error.empty()) j["checkpoint_error"] = r.checkpoint_error;
   if (!r.error.empty()) j["error"] = r.error;
   if (r.signal != 0)
     j["interrupted"] = r.signal == SIGINT ? "SIGINT" : r.signal == SIGTERM ? "SIGTERM" : "signal";
@@ -294,22 +337,23 @@ RunResult RunLoop::run() {
     step_loop(signals);
   } catch (const SimulationError& e) {
     stop_on_error(e);
+  } catch (const std::runtime_error& e) {
+    // Issue 13: a frame or series that cannot be written (disk full, I/O error) stops the run;
+    // the file keeps what it held at its last flush, the checkpoint its last complete state.
+    result_.write_error = e.what();
+  }
+  if (!result_.write_error.empty()) {
+    result_.frames = writer_ ? writer_->frames_written() : 0;
+    writer_.reset();  // closes what it can, writes nothing more
   }
   result_.signal = signals.caught();
   result_.checkpoint = checkpoint_path_;
   result_.wall_seconds = wall_clock() - t0_;
   progress_->finish(sim_->step_count());
-  if (writer_ && observers_->active()) {  // profile and summary scalars into the file
-    writer_->write_observables(observers_->finish_rows());
-    writer_->flush();
-  }
+  finish_output();
   fill_result();
   result_.summary_json = summary().dump(2);
-  if (!options_.summary.empty()) {
-    std::ofstream out(options_.summary);
-    out << result_.summary_json << "\n";
-    if (!out) throw std::runtime_error(options_.summary + ": cannot write the summary");
-  }
+  if (!options_.summary.empty()) io::write_text_atomically(options_.summary, result_.summary_json + "\n");
   return result_;
 }
 

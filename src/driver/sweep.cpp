@@ -20,6 +20,7 @@ using driver::finished;
 using driver::Json;
 using driver::parse_json_file;
 using driver::tail;
+using driver::create_sweep_folder;
 using driver::write_atomically;
 namespace fs = std::filesystem;
 
@@ -203,7 +204,7 @@ SweepReport SweepRunner::run() {
     print_plan();
     return report_;
   }
-  fs::create_directories(out_);
+  create_sweep_folder(out_);  // issue 13: checked up front (exit 2), not an exception mid-sweep
   {
     Json points = Json::array();
     for (const SweepPoint& p : sweep_.points) points.push_back(sweep_point_record(sweep_, p));

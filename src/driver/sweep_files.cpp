@@ -1,12 +1,12 @@
 // Files of a sweep's output directory (src/driver/sweep_files.hpp).
 #include "sweep_files.hpp"
 
+#include "vibrodem/io/output_path.hpp"
+
 #include <sched.h>
 #include <unistd.h>
 
 #include <algorithm>
-#include <cerrno>
-#include <cstring>
 #include <fstream>
 #include <sstream>
 
@@ -20,13 +20,19 @@ std::string read_text(const fs::path& path) {
 }
 
 void write_atomically(const fs::path& path, const std::string& text) {
-  const fs::path tmp = path.string() + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    out << text;
-    if (!out) throw std::runtime_error(tmp.string() + ": cannot write: " + std::strerror(errno));
+  io::write_text_atomically(path.string(), text);
+}
+
+void create_sweep_folder(const fs::path& out) {
+  std::error_code ec;
+  fs::create_directories(out, ec);
+  if (ec) throw SweepError(out.string() + ": cannot create the sweep folder: " + ec.message());
+  if (!fs::is_directory(out)) throw SweepError(out.string() + ": the sweep output is not a folder");
+  try {
+    io::check_output_path((out / "points.json").string(), "sweep output");
+  } catch (const io::OutputPathError& e) {
+    throw SweepError(e.what());
   }
-  fs::rename(tmp, path);
 }
 
 std::string tail(const fs::path& path, int lines) {

@@ -1,6 +1,8 @@
 // SeriesFile: groups, attributes, datasets and series of an HDF5 file (src/io/h5_series_file.hpp).
 #include "h5_series_file.hpp"
 
+#include "vibrodem/io/output_path.hpp"
+
 #include <algorithm>
 #include <stdexcept>
 #include <utility>
@@ -9,6 +11,9 @@ namespace vibrodem::hdf5 {
 
 void SeriesFile::fail(const std::string& what) const {
   std::string detail = error_detail(Detail::kWithFunction);
+  // Issue 13: a failed system call is reported by its cause alone ("No space left on device").
+  const std::string cause = io::cause_of_hdf5_error(detail);
+  if (!cause.empty()) throw io::WriteError(path + ": cannot write the H5MD file: " + cause + " (" + what + ")");
   std::string msg = path + ": " + what;
   if (!detail.empty()) msg += ": " + detail;
   throw std::runtime_error(msg);

@@ -24,7 +24,8 @@ struct Series {
   hsize_t count = 0;
 };
 
-// Every method throws std::runtime_error "PATH: WHAT: innermost HDF5 error" on failure.
+// Every method throws std::runtime_error "PATH: WHAT: innermost HDF5 error" on failure; a failed
+// system call (disk full, I/O error) is an io::WriteError "PATH: cannot write the H5MD file: CAUSE (WHAT)".
 struct SeriesFile {
   std::string path;
   int compression_level = 0;  // deflate level of new chunked datasets (0 = none)

@@ -1,5 +1,5 @@
-// The parts of scene loading, shared by src/scene/*.cpp: key table, messages, reader,
-// overrides, validation and the formulas the checks and derive() have in common.
+// The parts of scene loading, shared by src/scene/*.cpp: key table, messages, built-in
+// defaults, reader, overrides, validation and the formulas the checks and derive() have in common.
 #pragma once
 
 #include <toml++/toml.h>
@@ -64,15 +64,21 @@ std::string node_text(const toml::node& node);
 // Turns a key into "FILE:LINE: KEY = VALUE" (or "--set KEY=VALUE").
 class Locator {
  public:
-  Locator(std::string source, const toml::table* root, const Overrides& overrides)
-      : source_(std::move(source)), root_(root), overrides_(overrides) {}
+  // `defaulted`: the keys taken from the built-in defaults (merge_defaults).
+  Locator(std::string source, const toml::table* root, const Overrides& overrides,
+          std::vector<std::string> defaulted = {})
+      : source_(std::move(source)), root_(root), overrides_(overrides), defaulted_(std::move(defaulted)) {}
 
   // The --set entry that wrote `key` (itself or a table holding it), or nullptr.
   const std::pair<std::string, std::string>* override_of(const std::string& key) const;
-  const toml::node* node(const std::string& key) const {
-    return root_ ? root_->at_path(key).node() : nullptr;
+  // A defaulted key's node is the one of examples/default.toml (named by its line there).
+  const toml::node* node(const std::string& key) const;
+  // A key taken from the built-in defaults (examples/default.toml) does not count as written.
+  bool written(const std::string& key) const {
+    const toml::node* n = node(key);
+    return override_of(key) || (n && !is_default(n));
   }
-  bool written(const std::string& key) const { return override_of(key) || node(key); }
+  static bool is_default(const toml::node* n);
   // Where `key` was written: "--set K=V", "FILE:LINE" or just "FILE".
   std::string origin(const std::string& key) const;
   // The message prefix for `key` holding `value` (a wall key that was not
@@ -91,7 +97,16 @@ class Locator {
   std::string source_;
   const toml::table* root_;
   const Overrides& overrides_;
+  std::vector<std::string> defaulted_;
 };
+
+// ---- scene_defaults.cpp: the built-in defaults, examples/default.toml compiled in (issue 13) ----
+
+// The built-in defaults, with their lines.
+const toml::table& default_table();
+// Inserts every key of the defaults that the file and the overrides leave out (but the
+// exclusive choices); returns the keys it inserted.
+std::vector<std::string> merge_defaults(toml::table& root, const Overrides& overrides);
 
 // ---- scene_overrides.cpp: --set KEY=VALUE ----
 

@@ -1,7 +1,9 @@
 // Scene messages: value text, and where a key was written ("FILE:LINE: KEY = VALUE", "--set K=V").
+#include <algorithm>
 #include <sstream>
 
 #include "scene_internal.hpp"
+#include "vibrodem/default_scene.hpp"  // generated from examples/default.toml
 
 namespace vibrodem::scene_detail {
 
@@ -41,6 +43,16 @@ const std::pair<std::string, std::string>* Locator::override_of(const std::strin
   return nullptr;
 }
 
+const toml::node* Locator::node(const std::string& key) const {
+  if (root_ && std::find(defaulted_.begin(), defaulted_.end(), key) != defaulted_.end())
+    return default_table().at_path(key).node();  // named by its line in examples/default.toml
+  return root_ ? root_->at_path(key).node() : nullptr;
+}
+
+bool Locator::is_default(const toml::node* n) {
+  return n && n->source().path && *n->source().path == kDefaultSceneSource;
+}
+
 std::string Locator::origin(const std::string& key) const {
   if (const auto* o = override_of(key)) return "--set " + o->first + "=" + o->second;
   return with_line(node(key));
@@ -54,9 +66,10 @@ std::string Locator::at(const std::string& key, const std::string& value) const 
 }
 
 std::string Locator::with_line(const toml::node* n) const {
+  const std::string& file = is_default(n) ? *n->source().path : source_;
   if (n && n->source().begin.line > 0)
-    return source_ + ":" + std::to_string(n->source().begin.line);
-  return source_;
+    return file + ":" + std::to_string(n->source().begin.line);
+  return file;
 }
 
 std::string Locator::prefix(const std::string& key, const std::string& value, const toml::node* n) const {

@@ -5,6 +5,7 @@
 #include <numeric>
 
 #include "scene_internal.hpp"
+#include "vibrodem/limits.hpp"
 
 namespace vibrodem::scene_detail {
 namespace {
@@ -242,8 +243,9 @@ void check_physics(const Scene& s, const Checker& c) {
     const bool wall_stiffer = wall_rate > rate;
     const double limit = 2 / std::sqrt(std::max(rate, wall_rate));
     c.require(s.time.dt < limit, "time.dt", s.time.dt,
-              "dt = " + fmt(s.time.dt) + " exceeds the stability limit 2/sqrt(k_n/m_eff) = " + fmt(limit) + " of the normal spring (" +
-                  (wall_stiffer ? "disk-wall, m_eff = " + fmt(m) : "disk-disk, m_eff = " + fmt(m / 2)) + ")");
+              "dt = " + fmt(s.time.dt) + (s.time.dt == limit ? " is exactly" : " exceeds") + " the stability limit 2/sqrt(k_n/m_eff) = " + fmt(limit) + " of the normal spring (" +
+                  (wall_stiffer ? "disk-wall, m_eff = " + fmt(m) : "disk-disk, m_eff = " + fmt(m / 2)) + ")" +
+                  (s.time.dt == limit ? "; dt must be below it" : ""));
     const double t_c = std::min(contact_time(s.contact, m / 2), contact_time(s.wall, m));
     c.require(s.time.dt <= t_c / 2, "time.dt", s.time.dt,
               "fewer than 2 steps per contact (t_c = " + fmt(t_c) + ", so dt <= " + fmt(t_c / 2) + ")");
@@ -295,8 +297,13 @@ void check_physics(const Scene& s, const Checker& c) {
 
 void check_scene(const Scene& s, const Locator& where) {
   const Checker c(where);
+  // Issue 13: derived quantities (steps, cells, memory, energies) checked by include/vibrodem/limits.hpp.
+  const KeyWhere keys{[&](const std::string& k, const std::string& v) { return where.at(k, v); },
+                      [&](const std::string& k) { return where.written(k); }};
   check_ranges(s, c);
+  check_geometry_limits(s, keys);  // before check_fit counts lattice sites in integers
   check_physics(s, c);
+  check_derived_limits(s, keys);
 }
 
 }  // namespace vibrodem::scene_detail
