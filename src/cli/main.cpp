@@ -9,7 +9,9 @@
 #include "export_commands.hpp"
 #include "long_run_commands.hpp"
 #include "sweep_commands.hpp"
+#include "write_error_exit.hpp"
 #include "vibrodem/driver/run.hpp"
+#include "vibrodem/io/output_path.hpp"
 #include "vibrodem/scene.hpp"
 #include "vibrodem/simulation.hpp"
 
@@ -42,7 +44,7 @@ int cmd_info(const vibrodem::Scene& scene) {
 
 int cmd_run(const vibrodem::Scene& scene, vibrodem::RunOptions options) {
   options.handle_signals = true;  // SIGINT/SIGTERM: checkpoint and stop cleanly (exit 130/143)
-  return vibrodem::cli::report_run(vibrodem::run_scene(scene, options), options);
+  return vibrodem::cli::leave(vibrodem::cli::report_run(vibrodem::run_scene(scene, options), options));
 }
 
 }  // namespace
@@ -57,7 +59,7 @@ int main(int argc, char** argv) {
   vibrodem::RunOptions options;
 
   CLI::App* run = app.add_subcommand("run", "Run a scene");
-  run->add_option("scene", scene_path, "Scene file (TOML)")->required()->check(CLI::ExistingFile);
+  run->add_option("scene", scene_path, "Scene file (TOML)")->required();  // load_scene says why a file cannot be read
   run->add_option("--set", sets, "Override a scene key: KEY=VALUE (dotted TOML key)")->allow_extra_args(false);
   run->add_option("--threads", options.threads, "OpenMP threads (default: chosen from the number of disks)")
       ->check(CLI::Range(1, 256));
@@ -66,7 +68,7 @@ int main(int argc, char** argv) {
   run->add_flag("--quiet", options.quiet, "No progress on stderr");
 
   CLI::App* info = app.add_subcommand("info", "Print a scene's derived quantities as JSON");
-  info->add_option("scene", scene_path, "Scene file (TOML)")->required()->check(CLI::ExistingFile);
+  info->add_option("scene", scene_path, "Scene file (TOML)")->required();  // load_scene says why a file cannot be read
   info->add_option("--set", sets, "Override a scene key: KEY=VALUE")->allow_extra_args(false);
 
   const vibrodem::cli::SweepCommands sweep_commands(app);
@@ -76,7 +78,8 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    // Issue 13: every command-line error exits 2 as README says (--help and --version: 0).
+    return app.exit(e) == 0 ? 0 : 2;
   }
   if (long_run_commands.selected()) return long_run_commands.run();
   if (sweep_commands.selected()) return sweep_commands.run();
@@ -88,8 +91,14 @@ int main(int argc, char** argv) {
   } catch (const vibrodem::SceneError& e) {
     std::fprintf(stderr, "vibrodem: error: %s\n", e.what());
     return 2;
+  } catch (const vibrodem::io::OutputPathError& e) {  // issue 13: found before the run
+    std::fprintf(stderr, "vibrodem: error: %s\n", e.what());
+    return 2;
+  } catch (const vibrodem::SimulationError& e) {  // issue 13: numerics failing at setup: 3, not 1
+    std::fprintf(stderr, "vibrodem: error: the run went numerically wrong at its start: %s\n", e.what());
+    return 3;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "vibrodem: error: %s\n", e.what());
-    return 1;
+    vibrodem::cli::exit_after_write_error(1);  // issue 13: HDF5 may crash at exit after a failed write
   }
 }

@@ -14,8 +14,12 @@ namespace fs = std::filesystem;
 using Json = nlohmann::ordered_json;
 
 std::string read_text(const fs::path& path);
-// Writes path + ".tmp", then renames it over path.
+// Writes path + ".tmp", then renames it over path (io::write_text_atomically). Issue 13:
+// never renamed over a device, FIFO or folder; a write error names the file and cause.
 void write_atomically(const fs::path& path, const std::string& text);
+// The sweep's output folder: created with its parents; refused (SweepError, exit 2) when a
+// part of it is not a folder or it cannot be written.
+void create_sweep_folder(const fs::path& out);
 // The last `lines` lines of a text file (at most 4 kB).
 std::string tail(const fs::path& path, int lines);
 // The file's JSON, or null when it is missing or does not parse.

@@ -1,5 +1,6 @@
 // Checkpoint files: HDF5 C API, atomic replacement, and a reader that checks every object before trusting it.
 #include "vibrodem/io/checkpoint.hpp"
+#include "vibrodem/io/output_path.hpp"
 
 #include <fcntl.h>
 #include <hdf5.h>
@@ -113,6 +114,8 @@ class Writer {
 
   [[noreturn]] void fail(const std::string& what) const {
     const std::string d = hdf5_detail();
+    const std::string cause = io::cause_of_hdf5_error(d);  // issue 13: "No space left on device"
+    if (!cause.empty()) throw CheckpointError(path_ + ": cannot write checkpoint: " + cause + " (" + what + ")");
     throw CheckpointError(path_ + ": cannot write checkpoint: " + what + (d.empty() ? "" : ": " + d));
   }
   hid_t check(hid_t id, const std::string& what) const {
@@ -127,11 +130,11 @@ class Writer {
                 H5Fclose);
   }
   void close() {
-    if (file_.get() >= 0 && H5Fclose(file_.get()) < 0) {
-      file_ = Hid();
-      fail("close");
-    }
-    file_ = Hid();
+    // Issue 13: closed once, whatever happens; a second H5Fclose after a failed one (a full
+    // disk) crashes HDF5 1.10.
+    const hid_t f = file_.get();
+    file_.release();
+    if (f >= 0 && H5Fclose(f) < 0) fail("close");
   }
   hid_t root() const { return file_.get(); }
 
@@ -239,9 +242,9 @@ class Reader {
   }
 
   void open() {
-    std::error_code ec;
-    if (!fs::exists(path_, ec)) throw CheckpointError(path_ + ": no such file");
-    if (!fs::is_regular_file(path_, ec)) throw CheckpointError(path_ + ": not a regular file");
+    // Issue 13: missing, a symlink loop, not a regular file or unreadable, each said as such.
+    if (const std::string problem = io::input_problem(path_); !problem.empty())
+      throw CheckpointError(path_ + ": " + problem);
     const htri_t is = H5Fis_hdf5(path_.c_str());
     if (is <= 0) {
       H5Eclear2(H5E_DEFAULT);
@@ -534,7 +537,9 @@ RunCounters read_run(const Reader& r, hid_t root) {
 
 void write_checkpoint(const std::string& path, const Checkpoint& c, std::int64_t version) {
   hdf5::ErrorSilencer silence;
-  const std::string tmp = path + ".tmp";
+  // Issue 13: never rename over a device, FIFO or folder; a symlink's target is replaced, the link stays.
+  const std::string target = io::replace_target(path);
+  const std::string tmp = io::temporary_for(target);
   {
     Writer w(tmp);
     try {
@@ -563,9 +568,10 @@ void write_checkpoint(const std::string& path, const Checkpoint& c, std::int64_t
   }
   fsync_path(tmp, false, tmp);
   std::error_code ec;
-  fs::rename(tmp, path, ec);
+  io::replace_target(target);  // still a regular file (or absent) just before the rename
+  fs::rename(tmp, target, ec);
   if (ec) throw CheckpointError(path + ": cannot rename " + tmp + " over it: " + ec.message());
-  const fs::path dir = fs::absolute(fs::path(path)).parent_path();
+  const fs::path dir = fs::absolute(fs::path(target)).parent_path();
   fsync_path(dir.string(), true, dir.string());
 }
 

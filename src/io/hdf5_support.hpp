@@ -34,6 +34,7 @@ class Hid {
     id_ = -1;
   }
   hid_t get() const noexcept { return id_; }
+  void release() noexcept { id_ = -1; }  // forget without closing
 
  private:
   hid_t id_ = -1;

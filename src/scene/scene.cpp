@@ -1,5 +1,5 @@
 // Scene loading: the entry points (load_scene, parse_scene, validate_scene) that chain the parts
-// of src/scene/: TOML, --set overrides, reader, validation.
+// of src/scene/: TOML, the built-in defaults, --set overrides, reader, validation.
 #include <cerrno>
 #include <cstring>
 #include <fstream>
@@ -7,10 +7,26 @@
 
 #include "../toml_support.hpp"
 #include "scene_internal.hpp"
+#include "vibrodem/io/output_path.hpp"
 
 namespace vibrodem {
 
 using scene_detail::Locator;
+
+namespace {
+
+// Issue 13: an empty (or truncated to nothing) scene file is refused, never run on defaults.
+void refuse_empty(const std::string& text, const std::string& path) {
+  try {
+    if (toml::parse(text, path).empty())
+      throw SceneError(path + ": the scene file sets no key (empty, or only comments); refusing to run on "
+                       "defaults alone (copy examples/default.toml and edit it)");
+  } catch (const toml::parse_error&) {
+    // parse_scene reports syntax errors with their line
+  }
+}
+
+}  // namespace
 
 Scene parse_scene(const std::string& text, const std::string& source,
                   const std::vector<std::string>& overrides) {
@@ -19,7 +35,8 @@ Scene parse_scene(const std::string& text, const std::string& source,
   scene.source = source;
   scene.text = text;
   scene.overrides = scene_detail::split_overrides(overrides);
-  const Locator where(source, &root, scene.overrides);
+  std::vector<std::string> defaulted = scene_detail::merge_defaults(root, scene.overrides);  // issue 13
+  const Locator where(source, &root, scene.overrides, std::move(defaulted));
   scene_detail::apply_overrides(root, scene.overrides, where);
   scene_detail::read_scene(root, where, scene);
   scene_detail::check_scene(scene, where);
@@ -27,11 +44,15 @@ Scene parse_scene(const std::string& text, const std::string& source,
 }
 
 Scene load_scene(const std::string& path, const std::vector<std::string>& overrides) {
+  // Issue 13: say why a file cannot be read (missing, symlink loop, a folder, permission).
+  if (const std::string problem = io::input_problem(path); !problem.empty())
+    throw SceneError(path + ": cannot open scene file: " + problem);
   std::ifstream in(path, std::ios::binary);
   if (!in) throw SceneError(path + ": cannot open scene file: " + std::strerror(errno));
   std::ostringstream text;
   text << in.rdbuf();
   if (in.bad()) throw SceneError(path + ": cannot read scene file: " + std::strerror(errno));
+  refuse_empty(text.str(), path);
   return parse_scene(text.str(), path, overrides);
 }
 
