@@ -276,7 +276,7 @@ every = {every}
 
 
 def stated_law(k_n, k_t, gamma_n, gamma_t, mu, vx, vz, h, m=1.0, d=1.0):
-    """The wall contact of SPEC.md integrated on its own (semi-implicit Euler, step h).
+    """The wall contact of docs/model.md integrated on its own (semi-implicit Euler, step h).
     Left wall, n = +x (from the wall to the disk), t = n turned by +90 degrees = +z;
     delta = overlap, v_n = vx, v_t = vz - R omega; F_n = k_n delta - gamma_n m v_n;
     xi += v_t dt, F_t = -k_t xi - gamma_t m v_t, capped at mu |F_n| (xi reset to the capped
@@ -362,7 +362,7 @@ def speed(args):
     for n in args.ns:
         scene = os.path.join(root, "perf_configs", f"n{n}.toml")
         wd = os.path.join(args.out, f"speed_n{n}")
-        sets = ["drive.phase=-1.5707963267948966", f"time.periods={args.periods}",
+        sets = ["drive.phase=-1.5707963267948966", "drive.ramp_periods=0", f"time.periods={args.periods}",
                 f"contact.onset='{args.onset}'"]
         setargs = [a for x in sets for a in ("--set", x)]
         run([args.vibrodem, "export", scene, "--format", "lammps-input", "-o", wd, "--dump-every", "100000000"]

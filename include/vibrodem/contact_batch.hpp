@@ -25,6 +25,10 @@ struct ContactBatch {
   // Results: force on the first disk (x, z), torques R_a f_t and R_c f_t, new spring,
   // and the overlap where it breaks safety.max_overlap (else 0).
   std::vector<double> px, pz, ta, tc, spring_new, overlap;
+  // 1 where the contact has an event of contact.onset = "touch" in this step (it starts or
+  // ends, or its Coulomb cone closes): stage 2 evaluates those once more with the event
+  // rules (src/engine/pair_pass.cpp).
+  std::vector<double> event;
   // The result columns as plain pointers: T = double to write them (stage 2), const double
   // to read them (stage 3).
   template <class T>
@@ -59,14 +63,14 @@ struct ContactBatch {
   }
   std::size_t bytes() const noexcept {
     return touch.capacity() + (pair.capacity() * 3 + near_wall.capacity()) * sizeof(std::int32_t) +
-           rx.capacity() * 16 * sizeof(double);
+           rx.capacity() * 17 * sizeof(double);
   }
 
  private:
   std::array<std::vector<std::int32_t>*, 3> int_columns() { return {&pair, &first, &second}; }
-  std::array<std::vector<double>*, 16> double_columns() {
-    return {&rx,  &rz,   &d,  &m_eff, &r_a, &r_c, &spring,     &dvx,
-            &dvz, &spin, &px, &pz,    &ta,  &tc,  &spring_new, &overlap};
+  std::array<std::vector<double>*, 17> double_columns() {
+    return {&rx,   &rz, &d,  &m_eff, &r_a, &r_c,        &spring,  &dvx,  &dvz,
+            &spin, &px, &pz, &ta,    &tc,  &spring_new, &overlap, &event};
   }
 };
 

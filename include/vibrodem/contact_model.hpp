@@ -1,4 +1,5 @@
-// LinearSpringDashpot: the contact law of SPEC.md as one inline evaluator (no storage, no threads).
+// LinearSpringDashpot: the contact law of docs/model.md as one inline evaluator (no storage, no
+// threads).
 #pragma once
 
 #include <cmath>
@@ -21,7 +22,7 @@ struct ContactGeometry {
 };
 
 // Force on i: f_n n + f_t t. Torques: tau_i = -R_i f_t and tau_j = -R_j f_t
-// (SPEC.md: tau_i = -(sigma_i/2) n x F_t, and n x t = 1).
+// (docs/model.md: tau_i = -(sigma_i/2) n x F_t, and n x t = 1).
 struct ContactForce {
   double f_n, f_t;
 };
@@ -85,12 +86,30 @@ struct LinearSpringDashpot {
   // Updates the tangential spring xi of this contact and returns the force. Written
   // with selects rather than branches: whether a contact slides is not predictable,
   // and a mispredicted branch here costs more than the arithmetic (docs/profiling.md).
+  // The onset rule of this model (a branch taken once per contact; a loop over contacts
+  // calls evaluate_with<kTouch> with the rule chosen outside it).
   ContactForce evaluate(const ContactGeometry& g, double& xi, double dt) const noexcept {
+    return onset_touch ? evaluate_with<true>(g, xi, dt) : evaluate_with<false>(g, xi, dt);
+  }
+
+  // Whether a contact of spring xi (0: new) has an event of the touch onset in this step:
+  // it starts, it ends before the next step, or its cone closes in it or before the next.
+  // Without one the touch onset gives the classic law's result, to the bit (w = 1, xi_0 =
+  // xi, h = dt), so a loop may run the classic law everywhere and redo only these.
+  bool has_event(const ContactGeometry& g, double xi, double dt) const noexcept {
+    const double f_raw = k_n * g.delta - gamma_n * g.m_eff * g.v_n;
+    const double k_n_v_dt = k_n * g.v_n * dt;
+    return xi == 0.0 || g.v_n * dt > g.delta || (f_raw <= 0.0 && f_raw + k_n_v_dt > 0.0) ||
+           (f_raw > 0.0 && f_raw < k_n_v_dt);
+  }
+
+  template <bool kTouch>
+  ContactForce evaluate_with(const ContactGeometry& g, double& xi, double dt) const noexcept {
     const double f_n = normal(g);
     const double damping = gamma_t * g.m_eff * g.v_t;
     // 1/k_t is loop-invariant where this is inlined: no division per contact.
     const double inv_k_t = k_t > 0.0 ? 1.0 / k_t : 0.0;
-    if (!onset_touch) {  // loop-invariant where inlined: the classic law
+    if constexpr (!kTouch) {  // the classic law
       const double s = xi + g.v_t * dt;
       const double f_free = -k_t * s - damping;
       const double f_max = mu * std::fabs(f_n);
@@ -99,7 +118,14 @@ struct LinearSpringDashpot {
       const double s_cap = -(f_cap + damping) * inv_k_t;
       xi = slide ? s_cap : s;
       return {f_n, slide ? f_cap : f_free};
+    } else {
+      return evaluate_touch(g, xi, dt, f_n, damping, inv_k_t);
     }
+  }
+
+ private:
+  ContactForce evaluate_touch(const ContactGeometry& g, double& xi, double dt, double f_n,
+                              double damping, double inv_k_t) const noexcept {
     const double inv_k_n = 1.0 / k_n, inv_dt = 1.0 / dt;  // loop-invariant
     const double inv_mu_k_n = mu > 0.0 ? inv_k_n / mu : 0.0;
     const double f_raw = k_n * g.delta - gamma_n * g.m_eff * g.v_n;  // F_n before any clamp

@@ -47,7 +47,8 @@ void check_finite_energy(const Simulation& sim) {
 // counters of the time loop.
 class RunLoop {
  public:
-  RunLoop(const Scene& scene, const RunOptions& options, const Checkpoint* from, const std::string& from_path);
+  RunLoop(const Scene& scene, const RunOptions& options, const Checkpoint* from,
+          const std::string& from_path);
   RunResult run();
 
  private:
@@ -94,15 +95,21 @@ class RunLoop {
 RunLoop::RunLoop(const Scene& scene, const RunOptions& options, const Checkpoint* from,
                  const std::string& from_path)
     : scene_(scene), options_(options), from_(from), from_path_(from_path) {
-  result_.output = options.output.empty() ? (from ? from->run.output : scene.output.file) : options.output;
-  checkpoint_path_ = !options.checkpoint.empty() ? options.checkpoint : (from ? from_path : scene.checkpoint.file);
+  result_.output =
+      options.output.empty() ? (from ? from->run.output : scene.output.file) : options.output;
+  checkpoint_path_ =
+      !options.checkpoint.empty() ? options.checkpoint : (from ? from_path : scene.checkpoint.file);
   check_output_paths();
   t_setup_ = wall_clock();
   // On resume the disks come from the checkpoint (no initial state is built) and
   // load_state then overwrites every bit of the engine.
-  sim_ = from ? std::make_unique<Simulation>(scene, disks_of(from->engine), options.threads)
-              : std::make_unique<Simulation>(scene, make_initial_disks(scene, options.threads),
-                                             options.threads);
+  // A resumed segment's engine is built in the box of the checkpoint's time (the plate may be
+  // below its t = 0 height there); load_state then puts every saved bit back.
+  sim_ =
+      from ? std::make_unique<Simulation>(scene, disks_of(from->engine), options.threads,
+                                          static_cast<double>(from->engine.step) * derive(scene).dt)
+           : std::make_unique<Simulation>(scene, make_initial_disks(scene, options.threads),
+                                          options.threads);
   if (from) sim_->load_state(from->engine);
   start_step_ = sim_->step_count();
   plan_outputs();
@@ -123,24 +130,27 @@ RunLoop::RunLoop(const Scene& scene, const RunOptions& options, const Checkpoint
 // Issue 13: every output path is checked before anything runs (io/output_path.hpp).
 void RunLoop::check_output_paths() const {
   io::check_output_path(result_.output, options_.output.empty() ? "output.file" : "--output");
-  io::check_output_path(checkpoint_path_,
-                        !options_.checkpoint.empty() ? "--checkpoint" : from_ ? "checkpoint" : "checkpoint.file");
+  io::check_output_path(checkpoint_path_, !options_.checkpoint.empty() ? "--checkpoint"
+                                          : from_                      ? "checkpoint"
+                                                                       : "checkpoint.file");
   io::check_output_path(options_.summary, "--summary");
 }
 
 // The run's end, its frame steps and its checkpoint steps.
 void RunLoop::plan_outputs() {
   d_ = &sim_->derived();
-  total_ = options_.total_steps > 0 ? options_.total_steps : (from_ ? from_->run.total_steps : d_->total_steps);
+  total_ = options_.total_steps > 0 ? options_.total_steps
+                                    : (from_ ? from_->run.total_steps : d_->total_steps);
   frame_plan_.emplace(scene_, *d_);
   next_frame_ = from_ ? from_->run.next_frame_step : frame_plan_->next_after(0);
   last_frame_step_ = from_ ? from_->run.last_frame_step : 0;
-  checkpoint_every_ =
-      scene_.checkpoint.every_periods > 0 && d_->period > 0
-          ? std::max<std::int64_t>(1, std::llround(scene_.checkpoint.every_periods * d_->steps_per_period))
-          : 0;
-  next_checkpoint_ = checkpoint_every_ > 0 ? (sim_->step_count() / checkpoint_every_ + 1) * checkpoint_every_
-                                           : ObserverSet::kNever;
+  checkpoint_every_ = scene_.checkpoint.every_periods > 0 && d_->period > 0
+                          ? std::max<std::int64_t>(1, std::llround(scene_.checkpoint.every_periods *
+                                                                   d_->steps_per_period))
+                          : 0;
+  next_checkpoint_ = checkpoint_every_ > 0
+                         ? (sim_->step_count() / checkpoint_every_ + 1) * checkpoint_every_
+                         : ObserverSet::kNever;
 }
 
 void RunLoop::open_output() {
@@ -150,8 +160,9 @@ void RunLoop::open_output() {
     // The same run's file: continue it, cut back to what the checkpoint had seen.
     std::vector<std::pair<std::string, std::int64_t>> rows;
     for (const auto& s : from_->run.observable_rows) rows.emplace_back(s.name, s.rows);
-    writer_ = std::make_unique<H5mdWriter>(result_.output, H5mdWriter::Append{}, scene_,
-                                           sim_->particles().size(), from_->run.frames_written, rows);
+    writer_ =
+        std::make_unique<H5mdWriter>(result_.output, H5mdWriter::Append{}, scene_,
+                                     sim_->particles().size(), from_->run.frames_written, rows);
     result_.appended = true;
   } else {
     // A new file; on resume it starts with the state at the resume step.
@@ -207,7 +218,8 @@ void RunLoop::write_checkpoint_file() {
   if (writer_) {
     writer_->flush();
     c.run.frames_written = writer_->frames_written();
-    for (const auto& [name, rows] : writer_->observable_rows()) c.run.observable_rows.push_back({name, rows});
+    for (const auto& [name, rows] : writer_->observable_rows())
+      c.run.observable_rows.push_back({name, rows});
   }
   c.run.wall_seconds = wall_before_ + (wall_clock() - t0_);
   c.run.segments = segments_;
@@ -288,7 +300,8 @@ void RunLoop::fill_result() {
   result_.simulated_time = sim.time();
   result_.threads = sim.threads();
   result_.particles = sim.particles().size();
-  result_.particle_steps_per_second = particle_rate(result_.segment_steps, result_.particles, result_.wall_seconds);
+  result_.particle_steps_per_second =
+      particle_rate(result_.segment_steps, result_.particles, result_.wall_seconds);
   result_.kinetic_energy = sim.kinetic_energy();
   if (writer_) result_.frames = writer_->frames_written();
   result_.neighbor_rebuilds = sim.rebuilds();
@@ -299,7 +312,7 @@ nlohmann::ordered_json RunLoop::summary() const {
   const RunResult& r = result_;
   nlohmann::ordered_json j;
   j["scene"] = scene_.source;
-  j["steps"] = r.steps;  // the run's step count, all segments together
+  j["steps"] = r.steps;                  // the run's step count, all segments together
   j["segment_steps"] = r.segment_steps;  // this segment's (the speed figures count these)
   j["simulated_time"] = r.simulated_time;
   j["dt"] = d_->dt;
@@ -308,7 +321,8 @@ nlohmann::ordered_json RunLoop::summary() const {
   j["threads"] = r.threads;
   j["particles"] = r.particles;
   j["particle_steps_per_second"] = r.particle_steps_per_second;
-  j["ns_per_particle_step"] = r.particle_steps_per_second > 0 ? 1e9 / r.particle_steps_per_second : 0.0;
+  j["ns_per_particle_step"] =
+      r.particle_steps_per_second > 0 ? 1e9 / r.particle_steps_per_second : 0.0;
   j["kinetic_energy"] = r.kinetic_energy;
   j["kinetic_energy_per_particle"] =
       r.particles ? r.kinetic_energy / static_cast<double>(r.particles) : 0.0;
@@ -319,7 +333,8 @@ nlohmann::ordered_json RunLoop::summary() const {
   j["gamma"] = d_->gamma;
   j["k_m"] = d_->k_m;
   // Issue 13: a run that did not reach its end (0 steps, a write error) is never "completed".
-  j["completed"] = r.error.empty() && r.signal == 0 && r.write_error.empty() && total_ > 0 && r.steps == total_;
+  j["completed"] =
+      r.error.empty() && r.signal == 0 && r.write_error.empty() && total_ > 0 && r.steps == total_;
   if (!r.write_error.empty()) j["write_error"] = r.write_error;
   if (!r.checkpoint_error.empty()) j["checkpoint_error"] = r.checkpoint_error;
   if (!r.error.empty()) j["error"] = r.error;
@@ -368,7 +383,8 @@ RunResult RunLoop::run() {
   finish_output();
   fill_result();
   result_.summary_json = summary().dump(2);
-  if (!options_.summary.empty()) io::write_text_atomically(options_.summary, result_.summary_json + "\n");
+  if (!options_.summary.empty())
+    io::write_text_atomically(options_.summary, result_.summary_json + "\n");
   return result_;
 }
 
@@ -384,8 +400,8 @@ RunResult resume_run(const std::string& checkpoint_path, const RunOptions& optio
   try {
     scene = parse_scene(ck.scene_text, ck.scene_source, ck.overrides);
   } catch (const SceneError& e) {
-    throw CheckpointError(checkpoint_path + ": the scene stored in the checkpoint no longer parses: " +
-                          e.what());
+    throw CheckpointError(checkpoint_path +
+                          ": the scene stored in the checkpoint no longer parses: " + e.what());
   }
   return RunLoop(scene, options, &ck, checkpoint_path).run();
 }

@@ -31,8 +31,41 @@ void start_band(Engine& e, std::size_t lo, std::size_t hi, std::size_t cross_lo,
 // Stage 2: the contact law, lane-parallel over the batch's contiguous columns 0 .. m_pad
 // (no branches, no stores to the disks), into the per-contact results. Returns the largest
 // overlap that breaks safety.max_overlap (0 if none).
+// The contacts of stage 2 marked with an event of the touch onset (a few per cent of a
+// step's contacts: those that start or end, or whose cone closes), evaluated once more with
+// the touch law; the normal force and the overlap are the same.
 template <class F>
-double evaluate_contacts(const Engine& e, ContactBatch& batch, std::size_t m_pad) noexcept {
+void redo_events(const Engine& e, ContactBatch& batch, std::size_t m_pad) noexcept {
+  const double dt = e.params.dt;
+  const LinearSpringDashpot pm = e.params.pair_model;
+  const UniformDisk u = e.uniform;
+  const ContactBatch::Results<double> out = batch.results();
+  for (std::size_t j = 0; j < m_pad; ++j) {
+    if (batch.event[j] == 0.0) continue;
+    const double rx = batch.rx[j], rz = batch.rz[j], d = F::kUniform ? u.d : batch.d[j];
+    const double r = std::sqrt(rx * rx + rz * rz), inv_r = 1.0 / r;
+    ContactGeometry geo;
+    geo.nx = rx * inv_r;
+    geo.nz = rz * inv_r;
+    geo.delta = d - r;
+    const double dvx = batch.dvx[j], dvz = batch.dvz[j];
+    geo.v_n = dvx * geo.nx + dvz * geo.nz;
+    geo.m_eff = F::kUniform ? u.m_eff : batch.m_eff[j];
+    geo.v_t = -dvx * geo.nz + dvz * geo.nx - batch.spin[j];
+    double spring = batch.spring[j];
+    const ContactForce cf = pm.template evaluate_with<true>(geo, spring, dt);
+    const double ra = F::kUniform ? u.radius : batch.r_a[j];
+    const double rc = F::kUniform ? u.radius : batch.r_c[j];
+    out.px[j] = cf.f_n * geo.nx - cf.f_t * geo.nz;
+    out.pz[j] = cf.f_n * geo.nz + cf.f_t * geo.nx;
+    out.ta[j] = ra * cf.f_t;
+    out.tc[j] = rc * cf.f_t;
+    out.spring_new[j] = spring;
+  }
+}
+
+template <class F, bool kTouch>
+double evaluate_contacts_with(const Engine& e, ContactBatch& batch, std::size_t m_pad) noexcept {
   const double dt = e.params.dt, max_overlap = e.params.max_overlap;
   const LinearSpringDashpot pm = e.params.pair_model;
   const UniformDisk u = e.uniform;
@@ -48,6 +81,7 @@ double evaluate_contacts(const Engine& e, ContactBatch& batch, std::size_t m_pad
   const double* __restrict in_dvz = batch.dvz.data();
   const double* __restrict in_spin = batch.spin.data();
   const ContactBatch::Results<double> out = batch.results();
+  double* __restrict out_event = batch.event.data();
 #pragma omp simd reduction(max : worst_overlap)
   for (std::size_t j = 0; j < m_pad; ++j) {
     const double rx = in_rx[j], rz = in_rz[j], d = F::kUniform ? u.d : in_d[j];
@@ -65,7 +99,10 @@ double evaluate_contacts(const Engine& e, ContactBatch& batch, std::size_t m_pad
       rc = F::kUniform ? u.radius : in_rc[j];
       geo.v_t = -dvx * geo.nz + dvz * geo.nx - in_spin[j];
       spring = in_xi[j];
-      const ContactForce cf = pm.evaluate(geo, spring, dt);
+      // The classic law lane-parallel; with the touch onset the contacts with an event are
+      // marked and evaluated again below (the same result as the touch law everywhere).
+      if constexpr (kTouch) out_event[j] = pm.has_event(geo, spring, dt) ? 1.0 : 0.0;
+      const ContactForce cf = pm.template evaluate_with<false>(geo, spring, dt);
       f_n = cf.f_n;
       f_t = cf.f_t;
     } else {
@@ -82,7 +119,16 @@ double evaluate_contacts(const Engine& e, ContactBatch& batch, std::size_t m_pad
     out.overlap[j] = ov;
     worst_overlap = ov > worst_overlap ? ov : worst_overlap;
   }
+  if constexpr (kTouch) redo_events<F>(e, batch, m_pad);
   return worst_overlap;
+}
+
+// The onset rule (contact.onset) chosen once per band, outside the lane-parallel loop.
+template <class F>
+double evaluate_contacts(const Engine& e, ContactBatch& batch, std::size_t m_pad) noexcept {
+  if (F::kFriction && e.params.pair_model.onset_touch)
+    return evaluate_contacts_with<F, true>(e, batch, m_pad);
+  return evaluate_contacts_with<F, false>(e, batch, m_pad);
 }
 
 // Stage 3: the results of contacts 0 .. m added to the disks in pair order (a disk beyond

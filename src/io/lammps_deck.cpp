@@ -74,7 +74,7 @@ LammpsDeck lammps_deck(const Scene& s, const std::vector<DiskSpec>& disks, const
   auto& u = deck.unmatched;
   u.push_back("Tangential springs: LAMMPS keeps a 3D shear displacement per contact and removes its "
               "normal component each step (its length shrinks by the cosine of the contact's rotation "
-              "in that step); vibrodem keeps one signed number that turns with the contact (SPEC.md). "
+              "in that step); vibrodem keeps one signed number that turns with the contact (docs/model.md). "
               "A second-order difference per step.");
   if (s.wall.k_t > 0)
     u.push_back("Wall springs: fix wall/gran hooke/history of LAMMPS 29 Sep 2021 (Debian 12) applies the "

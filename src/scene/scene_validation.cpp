@@ -278,7 +278,7 @@ void check_physics(const Scene& s, const Checker& c) {
   }
   if (s.time.integrator == IntegratorKind::kGear4) {
     // 5-value Gear on a damped spring: unstable above omega dt ~ 1.1 / 0.92 / 0.77 at
-    // gamma_n/omega = 0 / 0.1 / 0.2 (src/integrator_gear.cpp); the rule is a fit below those.
+    // gamma_n/omega = 0 / 0.1 / 0.2 (src/engine/gear.cpp); the rule is a fit below those.
     const auto gear_limit = [](double k_n, double gamma_n, double m_eff) {
       const double w = std::sqrt(k_n / m_eff);
       return 1.05 / (1 + 3.5 * gamma_n / w) / w;

@@ -15,7 +15,7 @@ cat > "$work/scene.toml" <<'TOML'
 count = 200
 [drive]
 gamma = 2.0
-ramp_periods = 0  # as before the defaults became examples/default.toml (resume with a ramp: see issue 13 report)
+ramp_periods = 0.5  # resumes during the ramp (the plate below its t = 0 height) work
 [time]
 periods = 6
 [output]

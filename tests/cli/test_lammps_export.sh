@@ -19,6 +19,7 @@ cat > bed.toml <<'TOML'
 gamma = 2.0
 phase = -1.5707963267948966
 move_side_walls = false
+ramp_periods = 0
 [wall]
 k_t = 0.0
 [particles]

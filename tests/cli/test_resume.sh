@@ -138,4 +138,19 @@ rc=$?
 [[ $rc -eq 2 ]] || fail "resume of an H5MD file exited $rc"
 grep -q "run.h5: not a usable vibrodem checkpoint: no /vibrodem_checkpoint_version" refused.txt \
   || fail "unclear refusal: $(cat refused.txt)"
+# A checkpoint taken during the amplitude ramp while the plate is below its t = 0 height
+# (0.75 periods, phase 0: the plate at its lowest) resumes and ends like the straight run:
+# the resumed engine is built in the box of the checkpoint's time.
+mkdir -p "$work/ramp_a" "$work/ramp_b"
+for d in ramp_a ramp_b; do
+  sed -e 's/^periods = 3$/periods = 1/' -e 's/^every_periods = 0.5$/every_periods = 0.75/' \
+    -e 's/^\[drive\]$/[drive]\nramp_periods = 1.5/' "$work/scene.toml" > "$work/$d/scene.toml"
+done
+(cd "$work/ramp_a" && "$bin" run scene.toml --summary summary.json --quiet) || fail "ramp run"
+(cd "$work/ramp_b" && "$bin" run scene.toml --set time.periods=0.75 --quiet && \
+  "$bin" resume run.ckpt.h5 --periods 1 --summary summary.json --quiet 2> resume.txt) \
+  || fail "resume during the ramp with the plate below -Lz/2: $(cat "$work/ramp_b/resume.txt")"
+"$py" "$work/compare.py" "$work/ramp_a/summary.json" "$work/ramp_b/summary.json" \
+  "$work/ramp_a/run.h5" "$work/ramp_b/run.h5" || fail "resumed ramp run differs from the straight one"
+
 echo "test_resume.sh: ok"

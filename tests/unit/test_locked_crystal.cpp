@@ -26,7 +26,7 @@ std::string error_of(const std::string& text, const std::vector<std::string>& ov
 
 TEST(LockedCrystal, IsRefusedWithTheWayOut) {
   const std::string e = error_of(kTrap);
-  for (const char* part : {"scene.toml: particles.init = \"crystal-a\"", "touches both side walls",
+  for (const char* part : {"particles.init = \"crystal-a\": the crystal touches both side walls",
                            "drive.move_side_walls = false", "wall.mu = 0.6", "particles.wall_gap",
                            "particles.allow_locked_crystal = true"})
     EXPECT_NE(e.find(part), std::string::npos) << part << " not in: " << e;
@@ -65,7 +65,8 @@ TEST(LockedCrystal, WallGapIsLeftAtBothWalls) {
   EXPECT_NEAR(gaps.second, 0.05, 1e-9);
   EXPECT_EQ(error_of(kTrap, {"box.width=20.1", "particles.wall_gap=0.05"}), "");
   // Without the gap it touches: 0 at both walls.
-  const auto zero = crystal_side_gaps(parse_scene(kTrap, "scene.toml", {"particles.allow_locked_crystal=true"}));
+  const auto zero =
+      crystal_side_gaps(parse_scene(kTrap, "scene.toml", {"particles.allow_locked_crystal=true"}));
   EXPECT_EQ(zero.first, 0.0);
   EXPECT_EQ(zero.second, 0.0);
   // Crystal B: as many columns as fit in width - 2 wall_gap.
@@ -76,12 +77,15 @@ TEST(LockedCrystal, WallGapIsLeftAtBothWalls) {
 }
 
 TEST(LockedCrystal, BadGapIsRefused) {
-  EXPECT_NE(error_of(kTrap, {"particles.wall_gap=-1"}).find("--set particles.wall_gap=-1: must be >= 0"),
+  EXPECT_NE(
+      error_of(kTrap, {"particles.wall_gap=-1"}).find("--set particles.wall_gap=-1: must be >= 0"),
+      std::string::npos);
+  EXPECT_NE(error_of(kTrap, {"particles.wall_gap=9.6"}).find("leaves no room for a disk"),
             std::string::npos);
-  EXPECT_NE(error_of(kTrap, {"particles.wall_gap=9.6"}).find("leaves no room for a disk"), std::string::npos);
   // The gap costs room: 110 rows of 20/19 hold 2145 disks, of 19/19 only 2090.
   EXPECT_EQ(error_of(kTrap, {"particles.allow_locked_crystal=true", "particles.count=2100"}), "");
-  EXPECT_NE(error_of(kTrap, {"particles.wall_gap=0.05", "particles.count=2100"}).find("more disks than fit"),
+  EXPECT_NE(error_of(kTrap, {"particles.wall_gap=0.05", "particles.count=2100"})
+                .find("more disks than fit"),
             std::string::npos);
 }
 
