@@ -200,6 +200,36 @@ TEST(LinearSpringDashpot, StepOnsetGivesTheClassicBits) {
   }
 }
 
+// The pair pass runs the classic law on every contact and the touch law again only where
+// has_event says so: everywhere else the two laws must give the same bits. Random contacts
+// (new and old springs, approaching and separating, near the end of a contact, v_t = 0).
+TEST(LinearSpringDashpot, TouchLawEqualsTheClassicOneWithoutAnEvent) {
+  std::mt19937_64 rng(1616);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const LinearSpringDashpot m = touch_model();
+  const double dt = 4.4e-5;
+  int events = 0, plain = 0;
+  for (int k = 0; k < 200000; ++k) {
+    const double delta = k % 5 == 0 ? 1e-6 * (1.0 + u(rng)) : 1e-3 * (1.0 + u(rng));
+    const double v_t = k % 7 == 0 ? 0.0 : 3.0 * u(rng);
+    const ContactGeometry g = geometry(delta, 2.0 * u(rng), v_t, 0.5 + 0.4 * u(rng));
+    const double xi0 = k % 3 == 0 ? 0.0 : 1e-2 * u(rng);
+    if (m.has_event(g, xi0, dt)) {
+      ++events;
+      continue;
+    }
+    ++plain;
+    double xi_t = xi0, xi_c = xi0;
+    const ContactForce t = m.evaluate_with<true>(g, xi_t, dt);
+    const ContactForce c = m.evaluate_with<false>(g, xi_c, dt);
+    ASSERT_EQ(std::memcmp(&t.f_n, &c.f_n, sizeof(double)), 0) << k;
+    ASSERT_EQ(std::memcmp(&t.f_t, &c.f_t, sizeof(double)), 0) << k;
+    ASSERT_EQ(std::memcmp(&xi_t, &xi_c, sizeof(double)), 0) << k;
+  }
+  EXPECT_GT(events, 10000);
+  EXPECT_GT(plain, 10000);
+}
+
 // Touch onset, a new contact that touched tau = delta / (-v_n) = 1e-5 before this step
 // (dt = 4e-5, m_eff = 1, v_n = -1, v_t = 2, delta = 1e-5):
 //   at the touch F_n = -gamma_n m v_n = 100, cone 60 < damping 200: the spring starts at the
