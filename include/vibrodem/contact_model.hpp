@@ -92,22 +92,15 @@ struct LinearSpringDashpot {
     return onset_touch ? evaluate_with<true>(g, xi, dt) : evaluate_with<false>(g, xi, dt);
   }
 
-  // Whether the touch onset gives this contact another result than the classic law in this
-  // step: it is new (spring 0) and either touched inside this step or starts sliding under
-  // the cone at the step's start; or it ends before the next step; or its cone closes in
-  // it or before the next. Otherwise the touch onset gives the classic law's result, to the
-  // bit (w = 1, xi_0 = xi, h = dt), so a loop may run the classic law everywhere and redo
-  // only these (a spring that stays 0 because v_t = 0, as in a resting crystal's rows, is
-  // no event).
+  // Whether a contact of spring xi (0: new) has an event of the touch onset in this step:
+  // it starts, it ends before the next step, or its cone closes in it or before the next.
+  // Without one the touch onset gives the classic law's result, to the bit (w = 1, xi_0 =
+  // xi, h = dt), so a loop may run the classic law everywhere and redo only these.
   bool has_event(const ContactGeometry& g, double xi, double dt) const noexcept {
     const double f_raw = k_n * g.delta - gamma_n * g.m_eff * g.v_n;
     const double k_n_v_dt = k_n * g.v_n * dt;
-    const double approach = -g.v_n;
-    const bool starts = approach * dt > g.delta;
-    const double f_max_0 = mu * std::fabs(normal_at(g.delta - approach * dt, g));
-    const bool slides_0 = std::fabs(gamma_t * g.m_eff * g.v_t) > f_max_0;
-    return (xi == 0.0 && (starts || slides_0)) || g.v_n * dt > g.delta ||
-           (f_raw <= 0.0 && f_raw + k_n_v_dt > 0.0) || (f_raw > 0.0 && f_raw < k_n_v_dt);
+    return xi == 0.0 || g.v_n * dt > g.delta || (f_raw <= 0.0 && f_raw + k_n_v_dt > 0.0) ||
+           (f_raw > 0.0 && f_raw < k_n_v_dt);
   }
 
   template <bool kTouch>
