@@ -1,4 +1,5 @@
-// `mpirun -np K vibrodem sweep SWEEP.toml`: the sweep's points spread over MPI ranks (built with VIBRODEM_MPI).
+// `mpirun -np K vibrodem sweep SWEEP.toml`: the sweep's points spread over MPI ranks (built with
+// VIBRODEM_MPI).
 //
 // Rank 0 hands out points, largest expected cost first; each other rank asks for a point,
 // runs it as a child process (`vibrodem run`, or `vibrodem resume` from the point's
@@ -16,10 +17,9 @@
 #ifdef VIBRODEM_MPI
 #include <fcntl.h>
 #include <mpi.h>
+#include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
-
-#include <signal.h>
 
 #include <algorithm>
 #include <cerrno>
@@ -31,6 +31,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "../driver/sweep_files.hpp"
 #include "vibrodem/driver/progress.hpp"
 #include "vibrodem/driver/run.hpp"
 #include "vibrodem/driver/sweep.hpp"
@@ -49,9 +50,10 @@ bool mpi_launched() {
 #ifndef VIBRODEM_MPI
 
 int run_mpi_sweep(const std::string&, const std::string&, int, bool) {
-  std::fprintf(stderr,
-               "vibrodem: error: this vibrodem was built without MPI (configure with -DVIBRODEM_MPI=ON); "
-               "run `vibrodem sweep` without mpirun to use the cores of one node\n");
+  std::fprintf(
+      stderr,
+      "vibrodem: error: this vibrodem was built without MPI (configure with -DVIBRODEM_MPI=ON); "
+      "run `vibrodem sweep` without mpirun to use the cores of one node\n");
   return 2;
 }
 
@@ -65,15 +67,9 @@ using Json = nlohmann::ordered_json;
 constexpr int kTagReady = 1;   // worker -> rank 0: {index done or -1, ok}
 constexpr int kTagAssign = 2;  // rank 0 -> worker: index to run, or -1: no more
 
-void write_atomically(const fs::path& path, const std::string& text) {
-  const fs::path tmp = path.string() + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    out << text;
-    if (!out) throw std::runtime_error(tmp.string() + ": cannot write");
-  }
-  fs::rename(tmp, path);
-}
+// The sweep's own files are replaced as the single-host sweep does (never over a device,
+// FIFO or folder; a write error names the file and cause).
+using driver::write_atomically;
 
 Json read_json(const fs::path& path) {
   std::ifstream in(path);
@@ -184,8 +180,10 @@ bool run_point(const Sweep& sweep, const SweepPoint& p, int threads, int rank, s
   if (ok) {
     fs::rename(dir / "summary.json.tmp", dir / "summary.json");
   } else {
-    if (fs::exists(dir / "summary.json.tmp", ec)) fs::rename(dir / "summary.json.tmp", dir / "summary.failed.json", ec);
-    why = (code > 128 ? "killed by signal " + std::to_string(code - 128) : "exit code " + std::to_string(code));
+    if (fs::exists(dir / "summary.json.tmp", ec))
+      fs::rename(dir / "summary.json.tmp", dir / "summary.failed.json", ec);
+    why = (code > 128 ? "killed by signal " + std::to_string(code - 128)
+                      : "exit code " + std::to_string(code));
     const std::string line = last_line(dir / "log.txt");
     st["error"] = why + (line.empty() ? "" : ": " + line);
     why = st["error"].get<std::string>();
@@ -208,8 +206,8 @@ void hand_out(const Sweep& sweep, std::deque<const SweepPoint*>& pending, int si
     if (msg[0] >= 0) ++done;
     if (msg[0] >= 0 && !quiet)
       std::fprintf(stderr, "vibrodem sweep: [%zu/%zu] %-40s %s (rank %d)\n", done, total_to_run,
-                   sweep.points[static_cast<std::size_t>(msg[0])].name.c_str(), msg[1] ? "ok" : "FAILED",
-                   from.MPI_SOURCE);
+                   sweep.points[static_cast<std::size_t>(msg[0])].name.c_str(),
+                   msg[1] ? "ok" : "FAILED", from.MPI_SOURCE);
     int next = -1;
     if (!pending.empty()) {
       next = static_cast<int>(pending.front()->index);
@@ -224,7 +222,7 @@ void hand_out(const Sweep& sweep, std::deque<const SweepPoint*>& pending, int si
 // Rank 0: the plan, the points (itself when alone, else through the workers), the table.
 // Returns the exit status: 4 when a point failed.
 int coordinate(const Sweep& sweep, int threads, int size, bool quiet) {
-  fs::create_directories(sweep.output);
+  driver::create_sweep_folder(sweep.output);
   std::vector<const SweepPoint*> order;
   for (const SweepPoint& p : sweep.points) order.push_back(&p);
   std::stable_sort(order.begin(), order.end(),
@@ -232,24 +230,29 @@ int coordinate(const Sweep& sweep, int threads, int size, bool quiet) {
   std::deque<const SweepPoint*> pending;
   std::size_t skipped = 0;
   for (const SweepPoint* p : order) {
-    if (sweep_point_finished(sweep, *p)) ++skipped;
-    else pending.push_back(p);
+    if (sweep_point_finished(sweep, *p))
+      ++skipped;
+    else
+      pending.push_back(p);
   }
   {
     Json points = Json::array();
-    for (const SweepPoint& p : sweep.points) points.push_back({{"name", p.name}, {"index", p.index}});
+    for (const SweepPoint& p : sweep.points)
+      points.push_back({{"name", p.name}, {"index", p.index}});
     write_atomically(fs::path(sweep.output) / "points.json", points.dump(2) + "\n");
   }
   if (!quiet)
-    std::fprintf(stderr, "vibrodem sweep (MPI, %d ranks): %zu points, %zu finished, %zu to run\n", size,
-                 sweep.points.size(), skipped, pending.size());
+    std::fprintf(stderr, "vibrodem sweep (MPI, %d ranks): %zu points, %zu finished, %zu to run\n",
+                 size, sweep.points.size(), skipped, pending.size());
   const double start = wall_clock();
   std::size_t done = 0;
   if (size == 1) {  // no workers: run them here
     for (const SweepPoint* p : pending) {
       std::string why;
       const bool ok = run_point(sweep, *p, threads, 0, why);
-      if (!quiet) std::fprintf(stderr, "vibrodem sweep: [%zu/%zu] %s %s\n", ++done, pending.size(), p->name.c_str(), ok ? "ok" : why.c_str());
+      if (!quiet)
+        std::fprintf(stderr, "vibrodem sweep: [%zu/%zu] %s %s\n", ++done, pending.size(),
+                     p->name.c_str(), ok ? "ok" : why.c_str());
     }
   } else {
     hand_out(sweep, pending, size, quiet);
@@ -258,8 +261,8 @@ int coordinate(const Sweep& sweep, int threads, int size, bool quiet) {
   report.points = sweep.points.size();
   report.skipped = skipped;
   write_sweep_table(sweep, report);
-  std::fprintf(stderr, "vibrodem sweep: %zu points, %zu failed; %.1f s on %d ranks; table %s\n", report.points,
-               report.failed, wall_clock() - start, size, report.table.c_str());
+  std::fprintf(stderr, "vibrodem sweep: %zu points, %zu failed; %.1f s on %d ranks; table %s\n",
+               report.points, report.failed, wall_clock() - start, size, report.table.c_str());
   return report.failed > 0 ? 4 : 0;
 }
 
@@ -280,10 +283,13 @@ void work(const Sweep& sweep, int threads, int rank) {
     if (index < 0) break;
     std::string why;
     msg[0] = index;
-    msg[1] = run_point(sweep, sweep.points[static_cast<std::size_t>(index)], threads, rank, why) ? 1 : 0;
-    if (g_stop) {  // the job is being ended: the point has checkpointed; no MPI shutdown to wait for
+    msg[1] =
+        run_point(sweep, sweep.points[static_cast<std::size_t>(index)], threads, rank, why) ? 1 : 0;
+    if (g_stop) {  // the job is being ended: the point has checkpointed; no MPI shutdown to wait
+                   // for
       std::fprintf(stderr, "vibrodem sweep: rank %d stopped by signal %d after %s\n", rank,
-                   static_cast<int>(g_stop), sweep.points[static_cast<std::size_t>(index)].name.c_str());
+                   static_cast<int>(g_stop),
+                   sweep.points[static_cast<std::size_t>(index)].name.c_str());
       std::fflush(nullptr);
       std::_Exit(128 + static_cast<int>(g_stop));
     }
@@ -292,7 +298,8 @@ void work(const Sweep& sweep, int threads, int rank) {
 
 }  // namespace
 
-int run_mpi_sweep(const std::string& sweep_file, const std::string& output, int threads_per_job, bool quiet) {
+int run_mpi_sweep(const std::string& sweep_file, const std::string& output, int threads_per_job,
+                  bool quiet) {
   int provided = 0;
   MPI_Init_thread(nullptr, nullptr, MPI_THREAD_FUNNELED, &provided);
   int rank = 0, size = 1;

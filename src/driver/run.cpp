@@ -43,6 +43,21 @@ void check_finite_energy(const Simulation& sim) {
   throw SimulationError(msg);
 }
 
+// The scene's initial state; a random pour's settling reports on stderr (at most every 2 s,
+// unless quiet) where it stands.
+std::vector<DiskSpec> initial_disks(const Scene& scene, const RunOptions& options) {
+  double last = wall_clock();
+  const SettleCallback report = [&](const SettleProgress& p) {
+    const double now = wall_clock();
+    if (options.quiet || now - last < 2.0) return;
+    last = now;
+    std::fprintf(stderr,
+                 "settling the pour: stage %d of 2, t = %.3g, largest speed %.3g (until < %.3g)\n",
+                 p.stage + 1, p.time, p.max_speed, scene.particles.settle_speed);
+  };
+  return make_initial_disks(scene, options.threads, report);
+}
+
 // One segment of a run (from t = 0, or from a checkpoint): the engine, its outputs and the
 // counters of the time loop.
 class RunLoop {
@@ -101,15 +116,14 @@ RunLoop::RunLoop(const Scene& scene, const RunOptions& options, const Checkpoint
       !options.checkpoint.empty() ? options.checkpoint : (from ? from_path : scene.checkpoint.file);
   check_output_paths();
   t_setup_ = wall_clock();
-  // On resume the disks come from the checkpoint (no initial state is built) and
-  // load_state then overwrites every bit of the engine.
-  // A resumed segment's engine is built in the box of the checkpoint's time (the plate may be
-  // below its t = 0 height there); load_state then puts every saved bit back.
+  // On resume the disks come from the checkpoint (no initial state is built) and the
+  // engine is built in the box of the checkpoint's time (the plate may be below its t = 0
+  // height there); load_state then puts every saved bit back. Otherwise the initial state
+  // is built first: a random pour settles here, with progress lines.
   sim_ =
       from ? std::make_unique<Simulation>(scene, disks_of(from->engine), options.threads,
                                           static_cast<double>(from->engine.step) * derive(scene).dt)
-           : std::make_unique<Simulation>(scene, make_initial_disks(scene, options.threads),
-                                          options.threads);
+           : std::make_unique<Simulation>(scene, initial_disks(scene, options), options.threads);
   if (from) sim_->load_state(from->engine);
   start_step_ = sim_->step_count();
   plan_outputs();
