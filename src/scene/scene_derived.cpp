@@ -4,11 +4,12 @@
 #include <cstdint>
 
 #include "scene_internal.hpp"
+#include "vibrodem/particles.hpp"
 
 namespace vibrodem::scene_detail {
 
 double disk_mass(const Scene& s, double diameter) {
-  return s.particles.density * kPi * diameter * diameter / 4;
+  return vibrodem::disk_mass(s.particles.density, diameter);
 }
 
 std::pair<double, double> diameter_range(const Scene& s) {
