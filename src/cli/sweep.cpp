@@ -49,8 +49,10 @@ int SweepCommands::run_sweep() const {
     const SweepReport r = vibrodem::run_sweep(sweep, options);
     if (dry_run_) return 0;
     std::fprintf(stderr,
-                 "vibrodem sweep: %zu points: %zu run, %zu already finished, %zu failed; %.1f s; table %s\n",
-                 r.points, r.ran, r.skipped, r.failed, r.wall_seconds, r.table.c_str());
+                 "vibrodem sweep: %zu points: %zu run, %zu already finished, %zu failed, %zu interrupted; %.1f s; "
+                 "table %s\n",
+                 r.points, r.ran, r.skipped, r.failed, r.interrupted, r.wall_seconds, r.table.c_str());
+    if (r.signal != 0) return 128 + r.signal;  // like a run stopped by the signal (130, 143)
     return r.failed > 0 ? 4 : 0;
   } catch (const SweepError& e) {
     std::fprintf(stderr, "vibrodem: error: %s\n", e.what());

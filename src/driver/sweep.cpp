@@ -32,31 +32,9 @@ constexpr double kNsPerParticleStep = 50.0;  // planning estimate for --dry-run
 struct Running {
   const SweepPoint* point;
   fs::path dir;
+  driver::PointAttempt attempt;
   double start;
 };
-
-pid_t launch(const std::string& exe, const std::vector<std::string>& args, const fs::path& log) {
-  std::vector<char*> argv;
-  argv.reserve(args.size() + 1);
-  for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-  argv.push_back(nullptr);
-  const std::string log_path = log.string();
-  const pid_t pid = fork();
-  if (pid < 0) throw std::runtime_error(std::string("cannot fork: ") + std::strerror(errno));
-  if (pid == 0) {  // child: only async-signal-safe calls until exec
-    const int fd = open(log_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    if (fd >= 0) {
-      dup2(fd, STDOUT_FILENO);
-      dup2(fd, STDERR_FILENO);
-      close(fd);
-    }
-    execv(exe.c_str(), argv.data());
-    const char msg[] = "vibrodem sweep: exec failed\n";
-    if (write(STDERR_FILENO, msg, sizeof msg - 1) < 0) _exit(127);
-    _exit(127);
-  }
-  return pid;
-}
 
 // One run of a sweep: the plan (largest cost first), the child processes, their records.
 class SweepRunner {
@@ -68,6 +46,7 @@ class SweepRunner {
   std::vector<std::string> command(const SweepPoint& p, const fs::path& dir) const;
   void print_plan() const;
   void launch_next();
+  void launch(const SweepPoint* p, bool fresh);
   void collect(pid_t pid, int status);
 
   const Sweep& sweep_;
@@ -106,21 +85,7 @@ SweepRunner::SweepRunner(const Sweep& sweep, const SweepOptions& options)
 }
 
 std::vector<std::string> SweepRunner::command(const SweepPoint& p, const fs::path& dir) const {
-  std::vector<std::string> args = {exe_, "run", sweep_.base};
-  for (const std::string& o : p.overrides) {
-    args.push_back("--set");
-    args.push_back(o);
-  }
-  if (sweep_.frames) {
-    args.push_back("--output");
-    args.push_back((dir / "trajectory.h5").string());
-  } else {
-    args.push_back("--set");
-    args.push_back("output.file=''");
-  }
-  args.insert(args.end(), {"--threads", std::to_string(threads_), "--summary",
-                           (dir / "summary.json.tmp").string(), "--quiet"});
-  return args;
+  return driver::point_run_command(sweep_, p, dir, exe_, threads_);
 }
 
 void SweepRunner::print_plan() const {
@@ -146,57 +111,48 @@ void SweepRunner::print_plan() const {
   }
 }
 
-// Starts the first pending point: a clean directory, its point.json, the child.
+// Starts the first pending point: its directory, point.json, the child (a resume when the
+// point left a checkpoint).
 void SweepRunner::launch_next() {
   const SweepPoint* p = pending_.front();
   pending_.pop_front();
-  const fs::path dir = out_ / p->name;
-  fs::create_directories(dir);
-  for (const char* stale : {"summary.json", "summary.json.tmp", "summary.failed.json", "error.txt"})
-    fs::remove(dir / stale);
-  Json record = sweep_point_record(sweep_, *p);
-  record["command"] = command(*p, dir);
-  write_atomically(dir / "point.json", record.dump(2) + "\n");
-  const pid_t pid = launch(exe_, command(*p, dir), dir / "log.txt");
-  running_[pid] = Running{p, dir, wall_clock()};
+  launch(p, false);
 }
 
-// A child has ended: its status.json, and summary.json (ok) or error.txt (failed).
+void SweepRunner::launch(const SweepPoint* p, bool fresh) {
+  const fs::path dir = out_ / p->name;
+  driver::PointAttempt attempt = driver::prepare_point(sweep_, *p, dir, exe_, threads_, Json::object(), fresh);
+  if (attempt.resumed && !options_.quiet)
+    std::fprintf(stderr, "vibrodem sweep: %s: continuing from its checkpoint\n", p->name.c_str());
+  const pid_t pid = driver::start_point(attempt, dir);
+  running_[pid] = Running{p, dir, std::move(attempt), wall_clock()};
+}
+
+// A child has ended: status.json, and summary.json (ok), error.txt (failed) or nothing more
+// (interrupted: its checkpoint is the record). A refused checkpoint starts the point over.
 void SweepRunner::collect(pid_t pid, int status) {
   const auto it = running_.find(pid);
   if (it == running_.end()) return;
   const Running r = it->second;
   running_.erase(it);
+  const double elapsed = wall_clock() - r.start;
+  std::string why;
+  const driver::PointEnd end = driver::finish_point(*r.point, r.dir, r.attempt, pid, status, elapsed, Json::object(), why);
+  if (end == driver::PointEnd::restart) {
+    std::fprintf(stderr, "vibrodem sweep: %s: %s\n", r.point->name.c_str(), why.c_str());
+    if (driver::stop_signal() == 0) launch(r.point, true);
+    return;
+  }
   ++done_count_;
   ++report_.ran;
-  const double elapsed = wall_clock() - r.start;
-  const int code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-  const Json summary = parse_json_file(r.dir / "summary.json.tmp");
-  const bool ok = code == 0 && summary.is_object() && summary.value("completed", false) == true;
-  Json st;
-  st["status"] = ok ? "ok" : "failed";
-  st["exit_code"] = code;
-  st["elapsed_seconds"] = elapsed;
-  if (ok) {
-    fs::rename(r.dir / "summary.json.tmp", r.dir / "summary.json");
-  } else {
-    ++report_.failed;
-    std::error_code ec;
-    if (fs::exists(r.dir / "summary.json.tmp", ec))
-      fs::rename(r.dir / "summary.json.tmp", r.dir / "summary.failed.json", ec);
-    std::string why = WIFSIGNALED(status) ? "killed by signal " + std::to_string(WTERMSIG(status))
-                                          : "exit code " + std::to_string(code);
-    if (code == 0) why += " but the summary does not say \"completed\": true";
-    const std::string log_tail = tail(r.dir / "log.txt", 20);
-    st["error"] = why + (log_tail.empty() ? "" : ": " + tail(r.dir / "log.txt", 1));
-    std::ofstream err(r.dir / "error.txt");
-    err << r.point->name << ": " << why << "\n--- last lines of log.txt ---\n" << log_tail << "\n";
-  }
-  write_atomically(r.dir / "status.json", st.dump(2) + "\n");
+  const bool ok = end == driver::PointEnd::ok;
+  if (end == driver::PointEnd::failed) ++report_.failed;
+  if (end == driver::PointEnd::interrupted) ++report_.interrupted;
   if (!options_.quiet)
     std::fprintf(stderr, "vibrodem sweep: [%zu/%zu] %-40s %s (%.1f s)%s%s\n", done_count_,
-                 report_.points - report_.skipped, r.point->name.c_str(), ok ? "ok" : "FAILED", elapsed,
-                 ok ? "" : ": ", ok ? "" : st["error"].get<std::string>().c_str());
+                 report_.points - report_.skipped, r.point->name.c_str(),
+                 ok ? "ok" : end == driver::PointEnd::interrupted ? "interrupted" : "FAILED", elapsed,
+                 ok ? "" : ": ", why.c_str());
 }
 
 SweepReport SweepRunner::run() {
@@ -213,8 +169,13 @@ SweepReport SweepRunner::run() {
   if (!options_.quiet)
     std::fprintf(stderr, "vibrodem sweep: %zu points, %zu already finished, %zu to run, %d at a time\n",
                  report_.points, report_.skipped, pending_.size(), jobs_);
-  while (!pending_.empty() || !running_.empty()) {
-    while (!pending_.empty() && static_cast<int>(running_.size()) < jobs_) launch_next();
+  // SIGINT/SIGTERM: no new points; the running ones get the signal, checkpoint and stop; the
+  // table is written for what is done and the sweep exits 128 + the signal.
+  driver::forward_stop_signals();
+  while ((!pending_.empty() && driver::stop_signal() == 0) || !running_.empty()) {
+    while (!pending_.empty() && driver::stop_signal() == 0 && static_cast<int>(running_.size()) < jobs_)
+      launch_next();
+    if (running_.empty()) continue;
     int status = 0;
     const pid_t pid = waitpid(-1, &status, 0);
     if (pid < 0) {
@@ -223,7 +184,13 @@ SweepReport SweepRunner::run() {
     }
     collect(pid, status);
   }
+  report_.signal = driver::stop_signal();
+  if (report_.signal != 0 && !options_.quiet)
+    std::fprintf(stderr, "vibrodem sweep: stopped by signal %d: %zu point%s not started; rerun the same command to "
+                 "continue\n", report_.signal, pending_.size(), pending_.size() == 1 ? "" : "s");
+  const std::size_t failed = report_.failed;
   write_sweep_table(sweep_, report_);
+  report_.failed = std::max(failed, report_.failed);
   report_.wall_seconds = wall_clock() - start_;
   return report_;
 }

@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <map>
+#include <optional>
 #include <set>
 #include <toml++/toml.h>
 
@@ -17,6 +18,8 @@ using driver::Json;
 namespace fs = std::filesystem;
 
 namespace {
+
+constexpr const char* kSeedKey = "particles.seed";
 
 std::string line_of(const std::string& file, const toml::node& node) {
   const auto& at = node.source().begin;
@@ -37,17 +40,6 @@ std::string float_text(double v) {
   return s;
 }
 
-std::string quote_toml(const std::string& s) {
-  if (s.find_first_of("'\n\r") == std::string::npos) return "'" + s + "'";
-  std::string out = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\') out += '\\';
-    if (c == '\n') { out += "\\n"; continue; }
-    if (c == '\r') { out += "\\r"; continue; }
-    out += c;
-  }
-  return out + "\"";
-}
 
 // A grid or [set] value as override text (TOML) and as a fragment of a point's name.
 struct ValueText {
@@ -67,9 +59,18 @@ ValueText value_text(const std::string& file, const std::string& key, const toml
     const std::string s = v->get() ? "true" : "false";
     return {s, s};
   }
-  if (const auto* v = node.as_string()) return {quote_toml(v->get()), v->get()};
+  if (const auto* v = node.as_string()) return {driver::quote_toml(v->get()), v->get()};
   throw SweepError(line_of(file, node) + ": " + key +
                    ": a value must be a number, a boolean or a string");
+}
+
+// Two grid values that set the scene to the same thing (1 and 1.0 alike).
+bool same_value(const toml::node& a, const toml::node& b) {
+  if ((a.is_integer() || a.is_floating_point()) && (b.is_integer() || b.is_floating_point()))
+    return a.value<double>() == b.value<double>();
+  if (a.is_string() && b.is_string()) return a.as_string()->get() == b.as_string()->get();
+  if (a.is_boolean() && b.is_boolean()) return a.as_boolean()->get() == b.as_boolean()->get();
+  return false;
 }
 
 std::string sanitize(const std::string& s) {
@@ -101,12 +102,14 @@ void flatten(const toml::table& table, const std::string& prefix,
 void read_sweep_keys(const toml::table& root, const std::string& path, const std::string& output_override,
                      Sweep& sweep) {
   const fs::path here = fs::absolute(fs::path(path)).parent_path();
-  static const std::set<std::string> kAllowed = {"base", "output", "frames", "description", "set", "grid"};
+  static const std::set<std::string> kAllowed = {"base",  "output",           "frames", "description",
+                                                 "seeds", "checkpoint_periods", "set",    "grid"};
   for (const auto& [k, node] : root) {
     const std::string key(k.str());
     if (!kAllowed.count(key))
       throw SweepError(line_of(path, node) + ": unknown key '" + key +
-                       "' (a sweep file has base, output, frames, description, [set] and [grid])");
+                       "' (a sweep file has base, output, frames, description, seeds, checkpoint_periods, "
+                       "[set] and [grid])");
   }
   auto string_key = [&](const char* key, bool required) -> std::string {
     const toml::node* node = root.get(key);
@@ -130,7 +133,14 @@ void read_sweep_keys(const toml::table& root, const std::string& path, const std
     sweep.frames = node->as_boolean()->get();
   }
   string_key("description", false);
+  if (const toml::node* node = root.get("checkpoint_periods")) {
+    const std::optional<double> k = node->value<double>();
+    if (!k || !(*k >= 0.0) || !std::isfinite(*k))
+      throw SweepError(line_of(path, *node) + ": checkpoint_periods: expected a number >= 0 (0: no checkpoints)");
+    sweep.checkpoint_periods = *k;
+  }
 }
+
 
 // [set] and [grid] as override texts; line_of_key records where each key stands.
 struct SweepTables {
@@ -166,6 +176,11 @@ SweepTables read_set_and_grid(const toml::table& root, const std::string& path, 
       for (const toml::node& v : *list) {
         texts.push_back(value_text(path, "grid." + key, v));
         tomls.push_back(texts.back().toml);
+        // The same value twice is the same run twice (and two points of one name): a typo.
+        for (std::size_t i = 0; i + 1 < texts.size(); ++i)
+          if (same_value(*list->get(i), v))
+            throw SweepError(line_of(path, v) + ": grid." + key + ": value " + texts.back().toml +
+                             " listed twice");
       }
       sweep.grid.emplace_back(key, tomls);
       t.grid_values.push_back(std::move(texts));
@@ -173,6 +188,28 @@ SweepTables read_set_and_grid(const toml::table& root, const std::string& path, 
     }
   }
   return t;
+}
+
+// `seeds = N`: the grid key particles.seed = [1, ..., N], appended as the last (fastest) key.
+void add_seeds_shorthand(const toml::table& root, const std::string& path, Sweep& sweep, SweepTables& t) {
+  const toml::node* node = root.get("seeds");
+  if (!node) return;
+  const auto* n = node->as_integer();
+  if (!n || n->get() < 1 || n->get() > 1000000)
+    throw SweepError(line_of(path, *node) + ": seeds: expected an integer >= 1 (the seeds 1, ..., N)");
+  const std::string where = line_of(path, *node);
+  if (t.line_of_key.count(kSeedKey))
+    throw SweepError(where + ": seeds: particles.seed is also given (" + t.line_of_key[kSeedKey] +
+                     "); use one of them");
+  std::vector<ValueText> texts;
+  std::vector<std::string> tomls;
+  for (std::int64_t k = 1; k <= n->get(); ++k) {
+    texts.push_back({std::to_string(k), std::to_string(k)});
+    tomls.push_back(texts.back().toml);
+  }
+  sweep.grid.emplace_back(kSeedKey, tomls);
+  t.grid_values.push_back(std::move(texts));
+  t.line_of_key[kSeedKey] = where;
 }
 
 // Each key alone against the base scene, so an unknown key is reported at its line.
@@ -224,9 +261,12 @@ SweepPoint grid_point(const Sweep& sweep, std::size_t index, const std::vector<s
     p.values.emplace_back(key, v.toml);
     p.overrides.push_back(key + "=" + v.toml);
     const bool text = v.toml.size() > 0 && (v.toml[0] == '\'' || v.toml[0] == '"');
-    p.name += (p.name.empty() ? "" : "_") + labels[g] + (text ? "-" : "") + sanitize(v.name);
+    const std::string part = labels[g] + (text ? "-" : "") + sanitize(v.name);
+    p.name += (p.name.empty() ? "" : "_") + part;
+    if (key != kSeedKey) p.group += (p.group.empty() ? "" : "_") + part;
   }
   if (p.name.empty()) p.name = "base";
+  if (p.group.empty()) p.group = "base";
   if (names.count(p.name)) p.name += "-i" + std::to_string(index);
   names.insert(p.name);
   return p;
@@ -267,6 +307,7 @@ Sweep load_sweep(const std::string& path, const std::string& output_override) {
   sweep.source = path;
   read_sweep_keys(root, path, output_override, sweep);
   SweepTables tables = read_set_and_grid(root, path, sweep);
+  add_seeds_shorthand(root, path, sweep, tables);
   check_keys_on_base(sweep, tables.line_of_key);
 
   const std::vector<std::string> labels = grid_labels(sweep);

@@ -63,6 +63,24 @@ bool finished(const Sweep& sweep, const SweepPoint& p, const fs::path& dir) {
          stored.value("overrides", Json()) == want["overrides"];
 }
 
+std::string quote_toml(const std::string& s) {
+  if (s.find_first_of("'\n\r") == std::string::npos) return "'" + s + "'";
+  std::string out = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\') out += '\\';
+    if (c == '\n') {
+      out += "\\n";
+      continue;
+    }
+    if (c == '\r') {
+      out += "\\r";
+      continue;
+    }
+    out += c;
+  }
+  return out + "\"";
+}
+
 int core_count() {
   cpu_set_t set;
   CPU_ZERO(&set);

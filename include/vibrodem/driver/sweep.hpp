@@ -24,6 +24,7 @@ class SweepError : public std::runtime_error {
 struct SweepPoint {
   std::size_t index = 0;  // position in the grid's Cartesian order (first key slowest)
   std::string name;       // e.g. "gamma1.5_count400_init-crystal-a"; also its directory
+  std::string group;      // the name without its seed part: the physical point (aggregate.csv)
   std::vector<std::pair<std::string, std::string>> values;  // grid key -> value as TOML text
   std::vector<std::string> overrides;  // "key=value": [set] first, then the grid values
   Derived derived;                     // of the validated scene
@@ -36,6 +37,10 @@ struct SweepPoint {
 //   base = "scene.toml"      relative to the sweep file
 //   output = "dir"           relative to the sweep file (the command line may replace it)
 //   frames = false           write each point's H5MD trajectory (point/trajectory.h5)
+//   seeds = N                shorthand for the grid key particles.seed = [1, ..., N], the last
+//                            (fastest) grid key; refused together with a gridded particles.seed
+//   checkpoint_periods = K   each point checkpoints every K periods (point/checkpoint.h5), so an
+//                            interrupted sweep continues its running points (0: no checkpoints)
 //   [set]                    fixed overrides, dotted scene keys -> value
 //   [grid]                   dotted scene keys -> lists of values; the Cartesian product
 struct Sweep {
@@ -43,6 +48,7 @@ struct Sweep {
   std::string base;    // absolute path of the base scene
   std::string output;  // absolute output directory
   bool frames = false;
+  double checkpoint_periods = 5.0;  // 0: off
   std::vector<std::pair<std::string, std::string>> set;
   std::vector<std::pair<std::string, std::vector<std::string>>> grid;
   std::vector<SweepPoint> points;  // grid order
@@ -62,12 +68,17 @@ struct SweepOptions {
 
 struct SweepReport {
   std::size_t points = 0, ran = 0, skipped = 0, failed = 0;
+  std::size_t interrupted = 0;  // stopped by SIGINT/SIGTERM (they continue from a checkpoint)
+  int signal = 0;               // the signal that stopped the sweep, 0 if none
   double wall_seconds = 0.0;
   std::string table;  // path of results.csv ("" on a dry run)
 };
 
-// Runs every unfinished point (largest expected cost first), then writes results.csv and
-// points.json in the output directory. A point is finished when point/summary.json exists
+// Runs every unfinished point (largest expected cost first), then writes results.csv,
+// aggregate.csv, series.csv and points.json in the output directory. A point that left a
+// checkpoint (checkpoint_periods > 0) is continued from it. On SIGINT/SIGTERM no further point
+// starts, the running ones are passed the signal (they checkpoint and stop), and the tables are
+// written for what is done (report.signal says which). A point is finished when point/summary.json exists
 // with "completed": true and point/point.json matches its overrides. A failed point is
 // recorded (point/error.txt and the table) and does not stop the others.
 SweepReport run_sweep(const Sweep& sweep, const SweepOptions& options);
