@@ -62,4 +62,26 @@ row = next(r for r in csv.DictReader(open(sys.argv[1])) if r["point"] == sys.arg
 ns, wall, steps, n = (float(row[k]) for k in ("ns_per_particle_step", "wall_seconds", "steps", "N"))
 assert ns > 0 and math.isclose(ns, 1e9 * wall / (steps * n), rel_tol=1e-6), row
 PY
+
+# SIGTERM to the ranks (as a batch system's time limit sends it) mid-point: the point checkpoints
+# and is recorded interrupted, rank 0 writes the table and exits 143; a rerun continues the point.
+cat > long.toml <<'TOML'
+base = "base.toml"
+output = "long"
+checkpoint_periods = 5
+[grid]
+"time.periods" = [150]
+TOML
+"${mpi[@]}" "$bin" sweep long.toml > run4.txt 2>&1 &
+mpirun_pid=$!
+for _ in $(seq 1 1000); do [[ -f long/periods150/checkpoint.h5 && -f long/periods150/running.json ]] && break; sleep 0.02; done
+[[ -f long/periods150/running.json ]] || fail "the long point never checkpointed while running"
+kill -TERM $(pgrep -P "$mpirun_pid")  # the ranks this mpirun started
+wait "$mpirun_pid"
+rc=$?
+[[ $rc -eq 143 ]] || fail "signalled MPI sweep exited $rc, expected 143: $(cat run4.txt)"
+grep -q "^periods150,150,interrupted,143," long/results.csv || fail "table: $(cat long/results.csv)"
+"${mpi[@]}" "$bin" sweep long.toml > run5.txt 2>&1 || fail "rerun exited $?: $(cat run5.txt)"
+grep -q '"resumed": true' long/periods150/status.json || fail "not continued: $(cat long/periods150/status.json)"
+grep -q "^periods150,150,ok," long/results.csv || fail "table after rerun: $(cat long/results.csv)"
 echo "test_mpi_sweep.sh: ok"
