@@ -5,7 +5,8 @@
 
 namespace vibrodem {
 
-SeedAggregate aggregate_seeds(const std::vector<SeedResult>& seeds, const std::vector<std::string>& numbers,
+SeedAggregate aggregate_seeds(const std::vector<SeedResult>& seeds,
+                              const std::vector<std::string>& numbers,
                               const std::vector<std::string>& verdicts) {
   SeedAggregate a;
   a.n = seeds.size();
@@ -38,8 +39,9 @@ SeedAggregate aggregate_seeds(const std::vector<SeedResult>& seeds, const std::v
           ++have;
           yes += it->second ? 1 : 0;
         }
-    a.fraction[name] = have > 0 ? std::optional<double>(static_cast<double>(yes) / static_cast<double>(have))
-                                : std::nullopt;
+    a.fraction[name] =
+        have > 0 ? std::optional<double>(static_cast<double>(yes) / static_cast<double>(have))
+                 : std::nullopt;
   }
   for (const SeedResult& s : seeds) {
     if (!s.ok || !s.slips_total || !s.disk_periods) continue;
@@ -58,8 +60,9 @@ SeedAggregate aggregate_seeds(const std::vector<SeedResult>& seeds, const std::v
   return a;
 }
 
-std::optional<SlipCounts> slip_counts(std::optional<double> slips_total, std::optional<double> disk_periods,
-                                      std::optional<double> p_s, std::optional<double> bulk_disks,
+std::optional<SlipCounts> slip_counts(std::optional<double> slips_total,
+                                      std::optional<double> disk_periods, std::optional<double> p_s,
+                                      std::optional<double> bulk_disks,
                                       std::optional<double> slip_periods) {
   SlipCounts c;
   if (slips_total && disk_periods) {

@@ -72,8 +72,9 @@ void append_log(const fs::path& log, const std::string& line) {
 
 }  // namespace
 
-std::vector<std::string> point_run_command(const Sweep& sweep, const SweepPoint& p, const fs::path& dir,
-                                           const std::string& exe, int threads) {
+std::vector<std::string> point_run_command(const Sweep& sweep, const SweepPoint& p,
+                                           const fs::path& dir, const std::string& exe,
+                                           int threads) {
   std::vector<std::string> args = {exe, "run", sweep.base};
   for (const std::string& o : p.overrides) args.insert(args.end(), {"--set", o});
   if (sweep.frames)
@@ -85,31 +86,40 @@ std::vector<std::string> point_run_command(const Sweep& sweep, const SweepPoint&
     std::snprintf(every, sizeof every, "%.17g", sweep.checkpoint_periods);
     std::string k = every;
     if (k.find_first_of(".e") == std::string::npos) k += ".0";
-    args.insert(args.end(), {"--set", "checkpoint.file=" + quote_toml((dir / "checkpoint.h5").string()), "--set",
-                             "checkpoint.every_periods=" + k});
+    args.insert(args.end(),
+                {"--set", "checkpoint.file=" + quote_toml((dir / "checkpoint.h5").string()),
+                 "--set", "checkpoint.every_periods=" + k});
   }
-  args.insert(args.end(), {"--threads", std::to_string(threads), "--summary", (dir / "summary.json.tmp").string(),
-                           "--quiet"});
+  args.insert(args.end(), {"--threads", std::to_string(threads), "--summary",
+                           (dir / "summary.json.tmp").string(), "--quiet"});
   return args;
 }
 
-PointAttempt prepare_point(const Sweep& sweep, const SweepPoint& p, const fs::path& dir, const std::string& exe,
-                           int threads, const Json& extra, bool fresh) {
+PointAttempt prepare_point(const Sweep& sweep, const SweepPoint& p, const fs::path& dir,
+                           const std::string& exe, int threads, const Json& extra, bool fresh) {
   fs::create_directories(dir);
   const fs::path checkpoint = dir / "checkpoint.h5";
   std::error_code ec;
   PointAttempt a;
   a.resumed = !fresh && sweep.checkpoint_periods > 0 && fs::is_regular_file(checkpoint, ec) &&
               same_overrides(sweep, p, dir);
-  if (!a.resumed) {  // a checkpoint of other overrides (or an older attempt) must not be resumed later
+  if (!a.resumed) {  // a checkpoint of other overrides (or an older attempt) must not be resumed
+                     // later
     fs::remove(checkpoint, ec);
     fs::remove(dir / "checkpoint.h5.tmp", ec);
   }
-  for (const char* stale : {"summary.json", "summary.json.tmp", "summary.failed.json", "error.txt", "status.json"})
+  for (const char* stale :
+       {"summary.json", "summary.json.tmp", "summary.failed.json", "error.txt", "status.json"})
     fs::remove(dir / stale, ec);
   if (a.resumed)
-    a.args = {exe,     "resume", checkpoint.string(), "--threads", std::to_string(threads), "--summary",
-              (dir / "summary.json.tmp").string(), "--quiet"};
+    a.args = {exe,
+              "resume",
+              checkpoint.string(),
+              "--threads",
+              std::to_string(threads),
+              "--summary",
+              (dir / "summary.json.tmp").string(),
+              "--quiet"};
   else
     a.args = point_run_command(sweep, p, dir, exe, threads);
   Json record = sweep_point_record(sweep, p);
@@ -156,8 +166,8 @@ pid_t start_point(const PointAttempt& attempt, const fs::path& dir) {
   return pid;
 }
 
-PointEnd finish_point(const SweepPoint& p, const fs::path& dir, const PointAttempt& attempt, pid_t pid,
-                      int status, double elapsed, const Json& extra, std::string& why) {
+PointEnd finish_point(const SweepPoint& p, const fs::path& dir, const PointAttempt& attempt,
+                      pid_t pid, int status, double elapsed, const Json& extra, std::string& why) {
   unregister_child(pid);
   std::error_code ec;
   fs::remove(dir / "running.json", ec);
@@ -184,10 +194,12 @@ PointEnd finish_point(const SweepPoint& p, const fs::path& dir, const PointAttem
     fs::rename(dir / "summary.json.tmp", dir / "summary.json");
     why.clear();
   } else {
-    if (fs::exists(dir / "summary.json.tmp", ec)) fs::rename(dir / "summary.json.tmp", dir / "summary.failed.json", ec);
+    if (fs::exists(dir / "summary.json.tmp", ec))
+      fs::rename(dir / "summary.json.tmp", dir / "summary.failed.json", ec);
     if (interrupted) {
       why = std::string("stopped by ") + (code == 128 + SIGINT ? "SIGINT" : "SIGTERM") +
-            (fs::exists(dir / "checkpoint.h5", ec) ? "; a rerun continues it from checkpoint.h5" : "");
+            (fs::exists(dir / "checkpoint.h5", ec) ? "; a rerun continues it from checkpoint.h5"
+                                                   : "");
       st["interrupted"] = code == 128 + SIGINT ? "SIGINT" : "SIGTERM";
       st["error"] = why;
     } else {

@@ -10,9 +10,9 @@ namespace vibrodem {
 
 // One seed of a physical point, as results.csv has it.
 struct SeedResult {
-  bool ok = false;                                   // finished; only ok seeds are pooled
-  std::map<std::string, double> numbers;             // numeric observables present (not null)
-  std::map<std::string, bool> verdicts;              // boolean observables present (not null)
+  bool ok = false;                                     // finished; only ok seeds are pooled
+  std::map<std::string, double> numbers;               // numeric observables present (not null)
+  std::map<std::string, bool> verdicts;                // boolean observables present (not null)
   std::optional<long long> slips_total, disk_periods;  // slip counts (slip_counts)
 };
 
@@ -30,7 +30,8 @@ struct SeedAggregate {
   std::optional<double> p_pooled, p_pooled_err, p_upper95;
 };
 
-SeedAggregate aggregate_seeds(const std::vector<SeedResult>& seeds, const std::vector<std::string>& numbers,
+SeedAggregate aggregate_seeds(const std::vector<SeedResult>& seeds,
+                              const std::vector<std::string>& numbers,
                               const std::vector<std::string>& verdicts);
 
 // A run's slip counts: its slips_total and disk_periods observables when the summary has them;
@@ -40,8 +41,9 @@ struct SlipCounts {
   long long slips_total = 0, disk_periods = 0;
   bool reconstructed = false;
 };
-std::optional<SlipCounts> slip_counts(std::optional<double> slips_total, std::optional<double> disk_periods,
-                                      std::optional<double> p_s, std::optional<double> bulk_disks,
+std::optional<SlipCounts> slip_counts(std::optional<double> slips_total,
+                                      std::optional<double> disk_periods, std::optional<double> p_s,
+                                      std::optional<double> bulk_disks,
                                       std::optional<double> slip_periods);
 
 }  // namespace vibrodem
