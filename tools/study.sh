@@ -1,36 +1,66 @@
 #!/usr/bin/env bash
-# The reduced study in one command: the sweep of perf_configs/study/study.toml, snapshot runs,
-# every figure and a markdown report, all into one folder.
-#   tools/study.sh [--binary VIBRODEM] [--output DIR] [--quick] [--jobs J]
+# A study in one command: the sweep of a study file, snapshot runs, every figure and a markdown
+# report, all into one folder.
+#   tools/study.sh [--binary VIBRODEM] [--output DIR] [--scale reduced|medium|paper] [--quick]
+#                  [--sweep FILE] [--dry-run] [--jobs J]
+# --scale picks perf_configs/study/{study,medium,paper}.toml (default reduced), --quick the quick
+# reduced file, --sweep any study file; --dry-run prints the sweep's plan and runs nothing.
 # (`vibrodem study` runs this script with its own binary.) Rerunning skips finished sweep points.
 set -euo pipefail
 
 src=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
-binary="" out="study" quick=0 jobs=""
+binary="" out="study" quick=0 jobs="" scale="" sweep_file="" dry_run=0
+need() { [[ $# -ge 2 ]] || { echo "study.sh: error: $1 needs a value (see --help)" >&2; exit 2; }; }
 while [[ $# -gt 0 ]]; do
   case "$1" in
-    --binary) binary=$2; shift 2 ;;
-    --output|-o) out=$2; shift 2 ;;
+    --binary) need "$@"; binary=$2; shift 2 ;;
+    --output|-o) need "$@"; out=$2; shift 2 ;;
+    --scale) need "$@"; scale=$2; shift 2 ;;
     --quick) quick=1; shift ;;
-    --jobs|-j) jobs=$2; shift 2 ;;
-    -h|--help) sed -n 2,6p "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    --sweep) need "$@"; sweep_file=$2; shift 2 ;;
+    --dry-run) dry_run=1; shift ;;
+    --jobs|-j) need "$@"; jobs=$2; shift 2 ;;
+    -h|--help) sed -n 2,9p "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'; exit 0 ;;
     *) echo "study.sh: error: unknown argument '$1' (see --help)" >&2; exit 2 ;;
   esac
 done
+case "$scale" in
+  ""|reduced) scale_file=study.toml ;;
+  medium) scale_file=medium.toml ;;
+  paper) scale_file=paper.toml ;;
+  *) echo "study.sh: error: unknown study scale '$scale' (reduced, medium or paper; or --sweep FILE)" >&2; exit 2 ;;
+esac
+if [[ -n "$sweep_file" && ( -n "$scale" || $quick -eq 1 ) ]]; then
+  echo "study.sh: error: --sweep FILE does not go with --scale or --quick" >&2; exit 2
+fi
+if [[ $quick -eq 1 && -n "$scale" && "$scale" != reduced ]]; then
+  echo "study.sh: error: --quick is the quick reduced study; it does not go with --scale $scale" >&2; exit 2
+fi
+[[ $quick -eq 1 ]] && scale_file=study_quick.toml
+if [[ -n "$sweep_file" ]]; then
+  [[ -f "$sweep_file" ]] || { echo "study.sh: error: $sweep_file: no such study file" >&2; exit 2; }
+  sweep_file=$(cd "$(dirname "$sweep_file")" && pwd)/$(basename "$sweep_file")
+else
+  sweep_file="$src/perf_configs/study/$scale_file"
+fi
+if [[ -n "$jobs" && ! "$jobs" =~ ^[1-9][0-9]*$ ]]; then
+  echo "study.sh: error: --jobs needs a positive integer (got '$jobs')" >&2; exit 2
+fi
 if [[ -z "$binary" ]]; then
   for b in "$src"/build-sweep/vibrodem "$src"/build/vibrodem "$src"/build-*/vibrodem; do
     if [[ -x "$b" ]]; then binary=$b; break; fi
   done
 fi
 [[ -n "$binary" && -x "$binary" ]] || { echo "study.sh: error: no vibrodem binary; build it or give --binary" >&2; exit 2; }
+cores=$(nproc)
+[[ -n "$jobs" ]] || jobs=$cores
+if [[ $dry_run -eq 1 ]]; then  # the plan only: nothing is created
+  exec "$binary" sweep "$sweep_file" --output "$out/sweep" --jobs "$jobs" --dry-run
+fi
 py=$(bash "$src/tools/vibrodem_python.sh") || exit 2
 mkdir -p "$out"/{figures,snapshots,data}
 out=$(cd "$out" && pwd)
-sweep_file="$src/perf_configs/study/study.toml"
-[[ $quick -eq 1 ]] && sweep_file="$src/perf_configs/study/study_quick.toml"
 base="$src/perf_configs/study/base.toml"
-cores=$(nproc)
-[[ -n "$jobs" ]] || jobs=$cores
 commands="$out/commands.txt"
 : > "$commands"
 start=$(date +%s.%N)
@@ -42,7 +72,17 @@ step() {  # log the command, run it, keep going on failure (the report says what
 stamp() { "$py" -c "import time,sys; print(f'{time.time() - float(sys.argv[1]):.1f}')" "$start"; }
 
 echo "study.sh: sweep $sweep_file on $jobs job(s) -> $out/sweep" >&2
-step "$binary" sweep "$sweep_file" --output "$out/sweep" --jobs "$jobs"
+# The sweep's exit status decides whether to go on: 0 all points finished, 4 some failed (the
+# report lists them); anything else (2 a bad study file, e.g. an unknown key; 1; 130/143
+# interrupted) stops the study with that status, so `vibrodem study` exits non-zero too.
+printf '%s\n' "$binary sweep $sweep_file --output $out/sweep --jobs $jobs" >> "$commands"
+sweep_rc=0
+"$binary" sweep "$sweep_file" --output "$out/sweep" --jobs "$jobs" || sweep_rc=$?
+if [[ $sweep_rc -ne 0 && $sweep_rc -ne 4 ]]; then
+  echo "study.sh: error: the sweep of $sweep_file exited $sweep_rc; no figures made" >&2
+  exit "$sweep_rc"
+fi
+[[ $sweep_rc -eq 4 ]] && echo "  (exit 4: some points failed)" >> "$commands"
 sweep_done=$(stamp)
 
 # Snapshots: initial crystal A, crystal B and random states (first frame of a very short run),

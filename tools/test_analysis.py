@@ -67,6 +67,103 @@ class BreakpointSearch(unittest.TestCase):
         self.assertEqual(len(res["segments"]), 1)
 
 
+class TransitionBand(unittest.TestCase):
+    def test_band_between_last_no_and_first_yes(self):
+        g = [0.6, 0.9, 1.2, 1.6, 2.0]
+        b = va.transition_band(g, [0, 0, 1 / 3, 2 / 3, 1])
+        self.assertEqual(b["status"], "band")
+        self.assertEqual((b["Gamma_low"], b["Gamma_high"]), (1.2, 1.6))
+        self.assertAlmostEqual(b["Gamma"], 1.4)
+        self.assertEqual(b["flip_back"], [])
+
+    def test_exactly_half_is_undecided_and_widens_the_band(self):
+        b = va.transition_band([1.0, 1.2, 1.4, 1.6], [0.0, 0.5, 0.5, 0.75])
+        self.assertEqual((b["Gamma_low"], b["Gamma_high"]), (1.0, 1.6))
+        self.assertEqual(b["undecided"], [1.2, 1.4])
+
+    def test_flip_back_is_reported_not_drawn(self):
+        # yes at 2.0, back to no at 3.0 (and yes again at 4.0): one band, one flip-back
+        b = va.transition_band([4.0, 1.0, 2.0, 3.0, 1.5], [1.0, 0.0, 0.75, 0.25, 0.0])
+        self.assertEqual((b["Gamma_low"], b["Gamma_high"]), (1.5, 2.0))
+        self.assertEqual(b["flip_back"], [3.0])
+
+    def test_onset_outside_the_grid(self):
+        self.assertEqual(va.transition_band([1, 2, 3], [0.0, 0.25, 0.5])["status"], "not_reached")
+        below = va.transition_band([1, 2, 3], [1.0, 1.0, 0.0])
+        self.assertEqual(below["status"], "below_grid")
+        self.assertEqual(below["flip_back"], [3.0])
+
+
+class BootstrapBreakpoint(unittest.TestCase):
+    @staticmethod
+    def synthetic(rng, x_break=0.8, seeds=4, noise=0.08):
+        x = np.linspace(0.0, 1.6, 12)  # log10 K_m
+        logy = np.where(x < x_break, 0.3 * x, 0.3 * x_break + 1.5 * (x - x_break)) - 1.0
+        # per-seed values scattered by `noise` (relative) around the power law
+        vals = [10 ** ly * (1 + noise * rng.standard_normal(seeds)) for ly in logy]
+        return x, vals
+
+    def test_range_covers_a_known_break(self):
+        rng = np.random.default_rng(21)
+        x, vals = self.synthetic(rng)
+        res = va.bootstrap_breakpoint(x, vals, n_boot=300, rng=np.random.default_rng(1))
+        b = res["break"]
+        self.assertLess(b["p16"], 0.8)
+        self.assertGreater(b["p84"], 0.8)
+        self.assertLess(b["p84"] - b["p16"], 0.4)  # and it says something
+        self.assertAlmostEqual(res["left_slope"]["median"], 0.3, delta=0.25)
+        self.assertAlmostEqual(res["right_slope"]["median"], 1.5, delta=0.25)
+        self.assertGreater(res["significant_fraction"], 0.9)
+
+    def test_coverage_over_realisations(self):
+        rng = np.random.default_rng(5)
+        inside, trials = 0, 20
+        for _ in range(trials):
+            x, vals = self.synthetic(rng, x_break=0.75)
+            b = va.bootstrap_breakpoint(x, vals, n_boot=60, rng=rng)["break"]
+            inside += b["p16"] - 0.03 <= 0.75 <= b["p84"] + 0.03
+        self.assertGreater(inside / trials, 0.5)
+
+
+class PooledSlip(unittest.TestCase):
+    def test_zero_slip_gives_the_95_percent_upper_bound(self):
+        p, err, upper = va.pooled_slip(0, 1500)
+        self.assertEqual(p, 0.0)
+        self.assertTrue(math.isnan(err))
+        self.assertAlmostEqual(upper, 3.0 / 1500)
+        # the bound is where seeing no slip in n tries has probability about 5 %
+        self.assertAlmostEqual((1 - upper) ** 1500, 0.05, delta=0.002)
+
+    def test_binomial_error(self):
+        p, err, upper = va.pooled_slip(30, 1000)
+        self.assertAlmostEqual(p, 0.03)
+        self.assertAlmostEqual(err, math.sqrt(0.03 * 0.97 / 1000))
+        self.assertTrue(math.isnan(upper))
+
+
+class Drift(unittest.TestCase):
+    def test_stationary_series_does_not_drift(self):
+        rng = np.random.default_rng(8)
+        zs = [va.drift(0.1 + 0.01 * rng.standard_normal(40))["z"] for _ in range(200)]
+        self.assertLess(np.mean(np.abs(zs) > 3), 0.1)
+
+    def test_drifting_series_drifts(self):
+        rng = np.random.default_rng(9)
+        s = 0.1 + 0.003 * np.arange(40) + 0.01 * rng.standard_normal(40)
+        d = va.drift(s)
+        self.assertGreater(d["z"], 4)
+        self.assertAlmostEqual(d["diff"], 0.003 * 20, delta=0.015)
+
+    def test_over_seeds(self):
+        rng = np.random.default_rng(10)
+        flat = [0.5 + 0.05 * rng.standard_normal(30) for _ in range(3)]
+        up = [s + 0.01 * np.arange(30) for s in flat]
+        self.assertLess(abs(va.drift_over_seeds(flat)["z"]), 3)
+        self.assertGreater(va.drift_over_seeds(up)["z"], 4)
+        self.assertEqual(va.drift_over_seeds(flat)["n_seeds"], 3)
+        self.assertEqual(va.drift([0.0] * 10)["z"], 0.0)  # no slip at all: no drift
+
+
 class LocalOrder(unittest.TestCase):
     def test_psi6_is_one_on_a_hexagonal_lattice(self):
         p = va.hexagonal_lattice(8, 10)

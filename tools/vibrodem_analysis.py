@@ -5,6 +5,12 @@ Fits
   arrhenius_fit(K_m, p_s, err)      ln p_s = ln p0 - E_b / K_m  (docs/model.md, "Arrhenius fit of p_s")
   two_segment_fit(x, y, sigma)      breakpoint search: two lines fitted separately on either
                                     side of the best split, kept when the BIC prefers them
+  bootstrap_breakpoint(x, seeds)    that break's median and 16-84 % range, resampling seeds
+Study points (aggregate.csv / results.csv with seeds)
+  load_points(path)                 one record per physical point: means, sems, verdict
+                                    fractions, pooled p_s (pooled_slip: binomial, 3/n bound)
+  transition_band(gamma, fraction)  the band where a verdict switches on, flip-backs reported
+  drift(series), drift_over_seeds   second-half minus first-half mean in units of its error
 Local order (keep in sync with src/observers/local_order.cpp and the [measure] defaults)
   psi_n(positions, cutoff, n)       |(1/n_i) sum_j exp(i n theta_ij)| over centres closer than cutoff
   order_classes(positions, ...)     0 disordered, 1 hexagonal (psi_6 > 0.7), 2 square (psi_4 > 0.7)
@@ -197,7 +203,7 @@ def two_segment_fit(x, y, sigma=None, min_points=3):
     single_sse = sse(single, 0, n)
     significant = _bic(total, n, 5) < _bic(single_sse, n, 2)
     result.update(break_x=0.5 * (x[k - 1] + x[k]), split_index=int(k), significant=bool(significant),
-                  candidate=[left, right])
+                  candidate=[left, right], gap=(float(x[k - 1]), float(x[k])))
     if significant:
         result["segments"] = [left, right]
     return result
@@ -284,4 +290,298 @@ def measure_settings(f):
                 out[k] = float(measure[k])
     except Exception:  # no scene text, older Python, or a scene that tomllib cannot read
         pass
+    return out
+
+
+# ---------------------------------------------------------------------------------------------
+# Points of a study with seeds: aggregate.csv (one row per physical point) and results.csv
+# (one row per seed). A plain results.csv without seeds gives one point per row (n_ok = 1).
+
+SEED_KEY = "particles.seed"
+POINT_OBSERVABLES = ["s_c", "s_b", "T_g_star", "p_s", "p_s_stderr", "hexagonal_fraction",
+                     "wall_seconds", "ns_per_particle_step"]
+VERDICTS = ["bouncing", "convecting"]
+
+
+def grid_columns(columns, stop):
+    """The grid keys of a sweep table: the columns between `point` and `stop` (status in
+    results.csv, n_seeds in aggregate.csv)."""
+    if "point" in columns and stop in columns:
+        return columns[columns.index("point") + 1:columns.index(stop)]
+    return []
+
+
+def strip_seed(name):
+    """The point name without its seed part (`..._seed3` -> `...`)."""
+    import re
+
+    return re.sub(r"_seed[0-9]+(?=_|$)", "", name or "")
+
+
+def sample_sem(values):
+    """Mean and standard error (sample sd / sqrt(n)) of the finite values; sem nan when n < 2."""
+    v = np.asarray(values, float)
+    v = v[np.isfinite(v)]
+    if len(v) == 0:
+        return math.nan, math.nan, 0
+    if len(v) < 2:
+        return float(v[0]), math.nan, 1
+    return float(v.mean()), float(v.std(ddof=1) / math.sqrt(len(v))), len(v)
+
+
+def pooled_slip(slips_total, disk_periods):
+    """Pooled p_s = slips / disk-periods with its binomial error sqrt(p(1-p)/n); with no slip
+    seen the error is undefined and the 95 % upper bound is 3/n (the 'rule of three':
+    (1 - p)^n = 0.05 at p = -ln(0.05)/n = 3.0/n). Returns (p, err, upper95)."""
+    if not (np.isfinite(slips_total) and np.isfinite(disk_periods)) or disk_periods <= 0:
+        return math.nan, math.nan, math.nan
+    p = slips_total / disk_periods
+    if slips_total == 0:
+        return 0.0, math.nan, 3.0 / disk_periods
+    return p, math.sqrt(p * (1 - p) / disk_periods), math.nan
+
+
+def _point_key(row, keys):
+    if keys:
+        return tuple(row.get(k, "") for k in keys if k != SEED_KEY)
+    return (strip_seed(row.get("point", "")), row.get("N", ""), row.get("init", ""), row.get("Gamma", ""))
+
+
+def _summarise(rows, name):
+    """A point's record from its ok per-seed rows of results.csv."""
+    first = rows[0]
+    p = {"name": name, "init": first.get("init", "") or "unknown", "n_ok": len(rows),
+         "seeds": rows, "mean": {}, "sem": {}, "fraction": {}}
+    for k in ("N", "Gamma", "K_m", "N_l"):
+        p[k] = to_float(first.get(k, ""))
+    for x in POINT_OBSERVABLES:
+        m, s, _ = sample_sem([to_float(r.get(x, "")) for r in rows])
+        p["mean"][x], p["sem"][x] = m, s
+    for v in VERDICTS:
+        vals = [to_float(r.get(v, "")) for r in rows]
+        vals = [x for x in vals if np.isfinite(x)]
+        p["fraction"][v] = float(np.mean(vals)) if vals else math.nan
+    slips = [to_float(r.get("slips_total", "")) for r in rows]
+    periods = [to_float(r.get("disk_periods", "")) for r in rows]
+    if rows and all(np.isfinite(slips)) and all(np.isfinite(periods)):
+        p["slips_total"], p["disk_periods"] = float(sum(slips)), float(sum(periods))
+        p["p_s_pooled"], p["p_s_pooled_err"], p["p_s_upper95"] = pooled_slip(sum(slips), sum(periods))
+        p["slip_source"] = "pooled"
+    else:
+        # No counts (an older results.csv): the mean p_s with the sem over seeds, or with one
+        # seed the run's own standard error over its periods.
+        p["slips_total"] = p["disk_periods"] = math.nan
+        p["p_s_pooled"] = p["mean"]["p_s"]
+        p["p_s_pooled_err"] = p["sem"]["p_s"] if len(rows) > 1 else p["mean"]["p_s_stderr"]
+        p["p_s_upper95"] = math.nan
+        p["slip_source"] = "mean"
+    return p
+
+
+def load_points(path, results_path=None):
+    """Physical points of a study table. `path` is aggregate.csv (has `n_seeds`) or results.csv.
+    For aggregate.csv the per-seed rows come from results_path or results.csv next to it (when
+    present), matched on the grid values other than particles.seed. Returns (points, info)."""
+    t = Table(path)
+    info = {"table": path, "kind": "aggregate" if "n_seeds" in t.columns else "results", "results": None}
+    if info["kind"] == "results":
+        keys = grid_columns(t.columns, "status")
+        groups = {}
+        for r in t.ok_rows():
+            groups.setdefault(_point_key(r, keys), []).append(r)
+        info["results"] = path
+        info["columns"] = t.columns
+        return [_summarise(rows, strip_seed(rows[0].get("point", ""))) for rows in groups.values()], info
+    keys = grid_columns(t.columns, "n_seeds")
+    info["columns"] = t.columns
+    per_seed = {}
+    rp = results_path or os.path.join(os.path.dirname(os.path.abspath(path)), "results.csv")
+    if os.path.isfile(rp):
+        rt = Table(rp)
+        rkeys = grid_columns(rt.columns, "status")
+        for r in rt.ok_rows():
+            per_seed.setdefault(_point_key(r, rkeys), []).append(r)
+        info["results"] = rp
+    points = []
+    for r in t.rows:
+        if to_float(r.get("n_ok", "1")) == 0:
+            continue
+        p = {"name": r.get("point", ""), "init": r.get("init", "") or "unknown",
+             "n_ok": int(to_float(r.get("n_ok", "1"))), "seeds": per_seed.get(_point_key(r, keys), []),
+             "mean": {}, "sem": {}, "fraction": {}}
+        for k in ("N", "Gamma", "K_m", "N_l"):
+            p[k] = to_float(r.get(k, ""))
+        for x in POINT_OBSERVABLES:
+            p["mean"][x] = to_float(r.get(x + "_mean", ""))
+            p["sem"][x] = to_float(r.get(x + "_sem", ""))
+        for v in VERDICTS:
+            p["fraction"][v] = to_float(r.get(v + "_fraction", ""))
+        for k in ("slips_total", "disk_periods", "p_s_pooled", "p_s_pooled_err", "p_s_upper95"):
+            p[k] = to_float(r.get(k, ""))
+        p["slip_source"] = "pooled"
+        points.append(p)
+    return points, info
+
+
+def require_point_values(points, info, what, hint=""):
+    """Refuse (ToolError) when no point has `what` ('T_g_star', 'bouncing', 'p_s'): names the
+    column of the table that is missing."""
+    cols = info.get("columns", [])
+    if info["kind"] == "aggregate":
+        need = {"bouncing": ["bouncing_fraction", "convecting_fraction"], "p_s": ["p_s_pooled"]}.get(
+            what, [what + "_mean"])
+    else:
+        need = {"bouncing": ["bouncing", "convecting"]}.get(what, [what])
+    missing = [c for c in need if c not in cols]
+    if missing:
+        raise ToolError(f"{info['table']}: no column {', '.join(repr(m) for m in missing)}"
+                        + (f" ({hint})" if hint else ""))
+
+
+# ---------------------------------------------------------------------------------------------
+# Phase boundaries from seed fractions
+
+def transition_band(gamma, fraction):
+    """Where a verdict switches on along Gamma, from the fraction of seeds saying yes.
+
+    A point says yes when more than half of its seeds do, no when fewer than half do; exactly
+    half is undecided and is neither (it lies inside the band, so it widens the band rather
+    than being rounded either way). The band runs from the last `no` below the first `yes` to
+    that first `yes`. Points above the first `yes` that say `no` again are flip-backs: they are
+    reported, not drawn as another boundary.
+
+    Returns dict(status = 'band' | 'below_grid' (yes already at the lowest Gamma) | 'not_reached',
+    Gamma_low, Gamma_high, Gamma (midpoint), undecided (Gammas at exactly half inside the band),
+    flip_back (Gammas above the onset saying no), fractions).
+    """
+    g = np.asarray(gamma, float)
+    f = np.asarray(fraction, float)
+    keep = np.isfinite(g) & np.isfinite(f)
+    order = np.argsort(g[keep])
+    g, f = g[keep][order], f[keep][order]
+    out = {"status": "not_reached", "Gamma_low": None, "Gamma_high": None, "Gamma": None,
+           "undecided": [], "flip_back": [], "fractions": [[float(a), float(b)] for a, b in zip(g, f)]}
+    yes = np.flatnonzero(f > 0.5)
+    if len(yes) == 0:
+        out["undecided"] = [float(x) for x in g[f == 0.5]]
+        return out
+    j = int(yes[0])
+    out["Gamma_high"] = float(g[j])
+    no_below = np.flatnonzero(f[:j] < 0.5)
+    if len(no_below):
+        i = int(no_below[-1])
+        out.update(status="band", Gamma_low=float(g[i]), Gamma=0.5 * float(g[i] + g[j]),
+                   undecided=[float(x) for x in g[i + 1:j]])
+    else:
+        out.update(status="below_grid", undecided=[float(x) for x in g[:j]])
+    out["flip_back"] = [float(x) for x in g[j + 1:][f[j + 1:] < 0.5]]
+    return out
+
+
+# ---------------------------------------------------------------------------------------------
+# Breakpoint with a bootstrap over seeds
+
+def break_crossing(res):
+    """The break of a two_segment_fit result as the crossing of its two lines, kept inside the
+    gap between the points either side of the split (the data cannot place it elsewhere)."""
+    left, right = res["candidate"]
+    k = res["split_index"]
+    lo, hi = res["gap"]
+    db = left["b"] - right["b"]
+    x = (right["a"] - left["a"]) / db if db != 0 else 0.5 * (lo + hi)
+    return float(min(max(x, lo), hi)) if k else None
+
+
+def bootstrap_breakpoint(x, seed_values, n_boot=400, min_points=3, rng=None, transform=np.log10):
+    """Resample the seeds within each point (with replacement), average, refit the two-segment
+    fit of transform(mean) against x, and collect the break (break_crossing) and both slopes.
+
+    x: one value per point; seed_values: per point, the per-seed values. Points with fewer than
+    1 finite value are dropped. Returns dict(n_boot, break (median, p16, p84), slopes (left,
+    right: median, p16, p84, err = half the 16-84 range), significant_fraction)."""
+    rng = np.random.default_rng(0) if rng is None else rng
+    xs, vs = [], []
+    for xi, v in zip(x, seed_values):
+        v = np.asarray(v, float)
+        v = v[np.isfinite(v)]
+        if len(v) and np.isfinite(xi):
+            xs.append(xi)
+            vs.append(v)
+    xs = np.asarray(xs)
+    breaks, left, right, sig = [], [], [], 0
+    for _ in range(n_boot):
+        y = np.array([transform(rng.choice(v, len(v)).mean()) for v in vs])
+        if not np.all(np.isfinite(y)):
+            continue
+        res = two_segment_fit(xs, y, min_points=min_points)
+        if "candidate" not in res:
+            continue
+        breaks.append(break_crossing(res))
+        left.append(res["candidate"][0]["b"])
+        right.append(res["candidate"][1]["b"])
+        sig += res["significant"]
+
+    def q(a):
+        if not a:
+            return None
+        m, lo, hi = np.percentile(a, [50, 16, 84])
+        return {"median": float(m), "p16": float(lo), "p84": float(hi), "err": float(0.5 * (hi - lo))}
+
+    n = len(breaks)
+    return {"n_boot": n, "break": q(breaks), "left_slope": q(left), "right_slope": q(right),
+            "significant_fraction": sig / n if n else None}
+
+
+# ---------------------------------------------------------------------------------------------
+# Drift of a per-period series
+
+def drift(values, blocks_per_half=5):
+    """Difference of the means of the second and the first half of a series, in units of its
+    error. Each half is cut into up to blocks_per_half blocks; the error of a half's mean is the
+    scatter of its block means / sqrt(blocks), so correlation shorter than a block does not make
+    a stationary series look drifting. Returns dict(n, first, second, diff, err, z) (err and z
+    nan when a half has fewer than 2 values)."""
+    v = np.asarray(values, float)
+    v = v[np.isfinite(v)]
+    n = len(v)
+    out = {"n": n, "first": math.nan, "second": math.nan, "diff": math.nan, "err": math.nan, "z": math.nan}
+    if n < 4:
+        return out
+    halves = [v[:n // 2], v[n - n // 2:]]
+    means, errs = [], []
+    for h in halves:
+        b = min(blocks_per_half, len(h))
+        block_means = np.array([c.mean() for c in np.array_split(h, b)])
+        means.append(float(h.mean()))
+        errs.append(float(block_means.std(ddof=1) / math.sqrt(b)) if b > 1 else math.nan)
+    d = means[1] - means[0]
+    e = math.hypot(errs[0], errs[1])
+    out.update(first=means[0], second=means[1], diff=d, err=e)
+    if e > 0:
+        out["z"] = d / e
+    elif d == 0:
+        out["z"] = 0.0  # a constant series (e.g. p_s = 0 throughout) does not drift
+    else:
+        out["z"] = math.copysign(math.inf, d)
+    return out
+
+
+def drift_over_seeds(series_list, blocks_per_half=5):
+    """The drift of a point: each seed's drift, combined as the mean difference with the error
+    sqrt(sum err^2) / n_seeds. Returns dict(n_seeds, periods, mean, diff, err, z, seeds)."""
+    per = [drift(s, blocks_per_half) for s in series_list]
+    per = [p for p in per if np.isfinite(p["diff"])]
+    out = {"n_seeds": len(per), "periods": max((p["n"] for p in per), default=0), "diff": math.nan,
+           "err": math.nan, "z": math.nan, "mean": math.nan, "seeds": per}
+    if not per:
+        return out
+    d = float(np.mean([p["diff"] for p in per]))
+    errs = [p["err"] for p in per]
+    e = math.sqrt(sum(x * x for x in errs)) / len(per) if all(np.isfinite(errs)) else math.nan
+    allv = np.concatenate([np.asarray(s, float) for s in series_list])
+    out.update(diff=d, err=e, mean=float(np.nanmean(allv)) if np.isfinite(allv).any() else math.nan)
+    if np.isfinite(e) and e > 0:
+        out["z"] = d / e
+    elif d == 0:
+        out["z"] = 0.0
     return out

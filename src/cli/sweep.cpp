@@ -25,9 +25,16 @@ SweepCommands::SweepCommands(CLI::App& app) {
   sweep_->add_flag("--dry-run", dry_run_, "Validate every point and print the plan; run nothing");
   sweep_->add_flag("--quiet", quiet_, "No per-point lines on stderr");
 
-  study_ = app.add_subcommand("study", "Run the reduced study and make its figures and report (tools/study.sh)");
+  study_ = app.add_subcommand("study", "Run a study (sweep, figures, report) through tools/study.sh");
   study_->add_option("--output,-o", output_, "Folder for the sweep, figures and report (default: study)");
-  study_->add_flag("--quick", quick_, "A smaller grid (a few minutes)");
+  CLI::Option* scale = study_->add_option(
+      "--scale", scale_, "perf_configs/study/: reduced (study.toml, default), medium or paper");
+  CLI::Option* quick = study_->add_flag("--quick", quick_, "The quick reduced grid (study_quick.toml, a few minutes)");
+  study_->add_option("--sweep", study_sweep_, "Any study file (a sweep file) instead of a scale")
+      ->check(CLI::ExistingFile)
+      ->excludes(scale)
+      ->excludes(quick);
+  study_->add_flag("--dry-run", dry_run_, "Print the sweep's plan (vibrodem sweep FILE --dry-run); run nothing");
   study_->add_option("--jobs,-j", jobs_, "Points run at once (default: the number of cores)")
       ->check(CLI::Range(1, 1024));
   study_->add_option("--source", source_,
@@ -62,6 +69,18 @@ int SweepCommands::run_sweep() const {
 }
 
 int SweepCommands::run_study() const {
+  // Refused here (exit 2, like any command-line error) so that a typo does not start the
+  // reduced study; tools/study.sh refuses the same way when run directly.
+  if (!scale_.empty() && scale_ != "reduced" && scale_ != "medium" && scale_ != "paper") {
+    std::fprintf(stderr, "vibrodem: error: unknown study scale '%s' (reduced, medium or paper; or --sweep FILE)\n",
+                 scale_.c_str());
+    return 2;
+  }
+  if (quick_ && !scale_.empty() && scale_ != "reduced") {
+    std::fprintf(stderr, "vibrodem: error: --quick is the quick reduced study; it does not go with --scale %s\n",
+                 scale_.c_str());
+    return 2;
+  }
   std::error_code ec;
   const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
   std::vector<fs::path> roots;
@@ -84,6 +103,9 @@ int SweepCommands::run_study() const {
   std::vector<std::string> args = {"bash", script.string(), "--binary", exe.string(), "--output",
                                    output_.empty() ? "study" : output_};
   if (quick_) args.push_back("--quick");
+  if (!scale_.empty()) args.insert(args.end(), {"--scale", scale_});
+  if (!study_sweep_.empty()) args.insert(args.end(), {"--sweep", fs::absolute(study_sweep_).string()});
+  if (dry_run_) args.push_back("--dry-run");
   if (jobs_ > 0) args.insert(args.end(), {"--jobs", std::to_string(jobs_)});
   std::vector<char*> argv;
   for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));

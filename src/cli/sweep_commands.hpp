@@ -19,6 +19,7 @@ class SweepCommands {
   CLI::App* sweep_ = nullptr;
   CLI::App* study_ = nullptr;
   std::string sweep_file_, output_, source_;
+  std::string scale_, study_sweep_;  // study: --scale, --sweep
   int jobs_ = 0, threads_per_job_ = 1;
   bool dry_run_ = false, quiet_ = false, quick_ = false;
 };
