@@ -117,12 +117,19 @@ runs_done=$(stamp)
 tools="$src/tools"
 fig="$out/figures"
 data="$out/data"
-results="$out/sweep/results.csv"
+# Figures from aggregate.csv (means, sems and fractions over seeds; the tools read the per-seed
+# results.csv next to it for the bootstrap), or from results.csv when the sweep wrote no aggregate.
+results="$out/sweep/aggregate.csv"
+[[ -f "$results" ]] || results="$out/sweep/results.csv"
 step "$py" "$tools/phase_diagram.py" "$results" -o "$fig/phase_diagram.png" --json "$data/phase_diagram.json" \
   | tee "$data/phase_diagram.txt"
 step "$py" "$tools/temperature.py" "$results" -o "$fig/temperature.png" --json "$data/temperature.json" \
   | tee "$data/temperature.txt"
 step "$py" "$tools/slip.py" "$results" -o "$fig/slip.png" --json "$data/slip.json" | tee "$data/slip.txt"
+if [[ -f "$out/sweep/series.csv" ]]; then  # per-period series: the drift table, the most drifting point
+  step "$py" "$tools/series.py" "$out/sweep/series.csv" --point auto --observable p_s -o "$fig/series.png" \
+    --json "$data/drift.json" | tee "$data/drift.txt"
+fi
 for s in crystal-a crystal-b random; do
   step "$py" "$tools/snapshot.py" "$out/snapshots/$s.h5" --frame 0 -o "$fig/snapshot_$s.png" \
     --title "initial state: $s, N = 400" --json "$data/snapshot_$s.json"

@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """Write report.md of a study folder made by tools/study.sh: the sweep's points and failures,
-the phase boundaries, T_g* slopes, Arrhenius barriers E_b with uncertainties, the snapshots'
-order fractions, the exact commands and the wall times.
+the phase boundaries (bands over seeds, flip-backs), T_g* slopes and breakpoints (bootstrap over
+seeds), Arrhenius barriers E_b with uncertainties and the points each fit used, the drift of the
+per-period series, the snapshots' order fractions, predicted vs actual wall time, the commands.
 
 Usage: study_report.py STUDY_DIR [--sweep-file F] [--binary B] [--jobs J] [--cores C]
                        [--seconds NAME=S ...] [--driven-gamma G]
@@ -9,6 +10,7 @@ Usage: study_report.py STUDY_DIR [--sweep-file F] [--binary B] [--jobs J] [--cor
 
 import argparse
 import json
+import math
 import os
 import sys
 
@@ -22,6 +24,25 @@ def load(path):
             return json.load(f)
     except (OSError, ValueError):
         return None
+
+
+def study_settings(path):
+    """(description, steps_per_contact, periods, transient, seeds) of a study file, best effort."""
+    try:
+        import tomllib
+
+        with open(path, "rb") as f:
+            d = tomllib.load(f)
+    except Exception:  # no file or an older Python: the report says '?'
+        return {}
+    st = d.get("set", {})
+    return {"description": d.get("description", ""), "spc": st.get("time.steps_per_contact"),
+            "periods": st.get("time.periods"), "transient": st.get("measure.transient_periods"),
+            "seeds": d.get("seeds") or len(d.get("grid", {}).get("particles.seed", [])) or 1}
+
+
+def fmt(x, spec=".3g"):
+    return "–" if x is None or (isinstance(x, float) and math.isnan(x)) else format(x, spec)
 
 
 def main(argv=None):
@@ -45,12 +66,20 @@ def main(argv=None):
     rows = table.rows
     ok = table.ok_rows()
     failed = [r for r in rows if r.get("status") != "ok"]
+    cfg = study_settings(args.sweep_file)
+    spc = cfg.get("spc") or 20
     L = []
-    L.append("# vibrodem reduced study\n")
+    L.append(f"# {cfg.get('description') or 'vibrodem study'}\n")
     L.append(f"Sweep file `{args.sweep_file}` (base scene `perf_configs/study/base.toml`): "
-             f"{len(rows)} points, {len(ok)} finished, {len(failed)} failed. "
-             f"Time step dt = t_c/20 (`time.steps_per_contact = 20`; the paper's is t_c/50), "
-             f"so one period is about 56,500 steps.\n")
+             f"{len(rows)} runs, {len(ok)} finished, {len(failed)} failed; "
+             f"{cfg.get('seeds', '?')} seed(s) per point, {fmt(cfg.get('periods'), 'g')} periods with "
+             f"{fmt(cfg.get('transient'), 'g')} transient. Time step dt = t_c/{spc} "
+             f"(`time.steps_per_contact = {spc}`; the paper's is t_c/50), about "
+             f"{round(2827 * spc, -2):,.0f} steps per period.\n")
+    L.append("Error bars and uncertainties: means over seeds with their standard error (sample sd / "
+             "sqrt(n)); p_s pooled over seeds (slips / disk-periods) with its binomial error, or, with no "
+             "slip seen, the 95 % upper bound 3/n; boundaries as bands over the seeds' verdicts; "
+             "breakpoints and slopes of T_g* from a bootstrap over seeds (docs/study.md).\n")
     L.append("## Wall time\n")
     L.append(f"{args.cores} cores, {args.jobs} points at a time. Sweep: {seconds.get('sweep', '?')} s; "
              f"snapshot and driven runs done at {seconds.get('runs', '?')} s; figures done at "
@@ -63,6 +92,15 @@ def main(argv=None):
         L.append(f"Per point: time loop {np.nansum(walls):.0f} s in all, whole process (with the random pours) "
                  f"{np.nansum(elapsed):.0f} s in all; median {np.nanmedian(ns):.1f} ns per particle-step "
                  f"(observers included).\n")
+    timing = load(os.path.join(d, "sweep", "timing.json"))
+    if timing:
+        L.append("| predicted (s) | actual (s) | actual / predicted | jobs | calibration |")
+        L.append("|---|---|---|---|---|")
+        L.append(f"| {fmt(timing.get('predicted_seconds'), '.0f')} | {fmt(timing.get('actual_seconds'), '.0f')} | "
+                 f"{fmt(timing.get('ratio'), '.2f')} | {timing.get('jobs', '?')} | {timing.get('calibration', '?')} |")
+        L.append("")
+    else:
+        L.append("(no sweep/timing.json: no predicted wall time to compare with)\n")
     if failed:
         L.append("Failed points:\n")
         for r in failed:
@@ -73,15 +111,26 @@ def main(argv=None):
     L.append("![phase diagram](figures/phase_diagram.png)\n")
     pd = load(os.path.join(d, "data", "phase_diagram.json"))
     if pd:
-        L.append("Boundaries (midway between neighbouring Gamma values of the grid):\n")
-        L.append("| initial state | N_l | transition | Gamma | bracket |")
-        L.append("|---|---|---|---|---|")
+        L.append("Onsets as bands: from the last Gamma where fewer than half of the seeds give the verdict "
+                 "(bouncing; convecting) to the first where more than half do; a point at exactly half is "
+                 "undecided and lies inside the band. The midpoint is the estimate, half the band its "
+                 "uncertainty.\n")
+        L.append("| initial state | N_l | transition | Gamma (midpoint ± half-band) | band | undecided |")
+        L.append("|---|---|---|---|---|---|")
         for b in pd["boundaries"]:
-            L.append(f"| {b['init']} | {b['N_l']:g} | {b['from']} → {b['to']} | {b['Gamma']:.3g} | "
-                     f"{b['Gamma_low']:g}–{b['Gamma_high']:g} |")
+            L.append(f"| {b['init']} | {b['N_l']:g} | {b['from']} → {b['to']} | {b['Gamma']:.3g} ± "
+                     f"{0.5 * (b['Gamma_high'] - b['Gamma_low']):.2g} | {b['Gamma_low']:g}–{b['Gamma_high']:g} | "
+                     f"{', '.join(format(x, 'g') for x in b.get('undecided', [])) or '–'} |")
         if not pd["boundaries"]:
-            L.append("| – | – | none inside the grid | – | – |")
+            L.append("| – | – | none inside the grid | – | – | – |")
         L.append("")
+        notes = pd.get("notes", [])
+        if notes:
+            L.append("Not drawn (flip-backs: the verdict goes back below half of the seeds above its onset; "
+                     "onsets outside the grid):\n")
+            for n in notes:
+                L.append(f"- {n['init']}, N_l = {n['N_l']:g}, {n['from']} → {n['to']}: {n['note']}")
+            L.append("")
     else:
         L.append("(no phase diagram: see the figure tools' messages in the console)\n")
 
@@ -89,28 +138,78 @@ def main(argv=None):
     L.append("![T_g* vs K_m](figures/temperature.png)\n")
     tg = load(os.path.join(d, "data", "temperature.json"))
     if tg:
-        L.append("| initial state | N_l | K_m range | slope d log T_g* / d log K_m | points |")
-        L.append("|---|---|---|---|---|")
+        L.append("| initial state | N_l | K_m range | slope d log T_g* / d log K_m | error from | points |")
+        L.append("|---|---|---|---|---|---|")
         for f in tg["fits"]:
-            for s in f["segments"]:
+            for sg in f["segments"]:
                 L.append(f"| {f['init']} | {'' if f['N_l'] is None else format(f['N_l'], 'g')} | "
-                         f"{s['K_m_min']:.3g}–{s['K_m_max']:.3g} | {s['slope']:.3g} ± {s['slope_err']:.2g} | "
-                         f"{s['n']} |")
+                         f"{sg['K_m_min']:.3g}–{sg['K_m_max']:.3g} | {sg['slope']:.3g} ± {sg['slope_err']:.2g} | "
+                         f"{sg.get('slope_err_source', 'fit')} | {sg['n']}: {', '.join(sg.get('points', []))} |")
+        L.append("")
+        L.append("Slope breaks (K_m where the two lines cross; bootstrap over seeds: median and 16-84 % of "
+                 "the replicates, and how often the BIC kept two lines):\n")
+        L.append("| initial state | N_l | break K_m | bootstrap median | 16–84 % | two lines kept |")
+        L.append("|---|---|---|---|---|---|")
+        for f in tg["fits"]:
+            b = f.get("break")
+            nl = "" if f["N_l"] is None else format(f["N_l"], "g")
+            if b:
+                sf = b.get("significant_fraction")
+                L.append(f"| {f['init']} | {nl} | {b['K_m']:.3g} | {fmt(b.get('median'))} | "
+                         f"{fmt(b.get('p16'))}–{fmt(b.get('p84'))} | {'–' if sf is None else format(sf, '.0%')} |")
+            else:
+                L.append(f"| {f['init']} | {nl} | none (one line preferred) | – | – | – |")
         L.append("")
     L.append("## Slip probability and Arrhenius barriers\n")
     L.append("![p_s vs 1/K_m](figures/slip.png)\n")
     sl = load(os.path.join(d, "data", "slip.json"))
     if sl and sl["fits"]:
-        L.append("| initial state | K_m range | E_b | ln p0 | points |")
-        L.append("|---|---|---|---|---|")
+        L.append("| initial state | N_l | region | K_m range | E_b | ln p0 | points used |")
+        L.append("|---|---|---|---|---|---|---|")
         for f in sl["fits"]:
-            L.append(f"| {f['init']} | {f['k_min']:.3g}–{f['k_max']:.3g} | {f['E_b']:.3g} ± {f['E_b_err']:.2g} | "
-                     f"{f['ln_p0']:.3g} ± {f['ln_p0_err']:.2g} | {f['n']} |")
+            nl = "" if f.get("N_l") is None else format(f["N_l"], "g")
+            L.append(f"| {f['init']} | {nl} | {f.get('region', '')} | {f['k_min']:.3g}–{f['k_max']:.3g} | "
+                     f"{f['E_b']:.3g} ± {f['E_b_err']:.2g} | {f['ln_p0']:.3g} ± {f['ln_p0_err']:.2g} | "
+                     f"{f['n']}: {', '.join(f.get('points', []))} |")
         L.append("")
-        L.append("Few measured periods per point (the reduced study), so p_s is coarse: treat these "
-                 "barriers as a demonstration of the pipeline, not as the paper's numbers.\n")
     else:
         L.append("(no Arrhenius fit)\n")
+    if sl:
+        for z in sl.get("zero_slip_regions", []):
+            nl = "" if z.get("N_l") is None else f", N_l = {z['N_l']:g}"
+            tight = f"; p_s < {z['tightest_upper95']:.2g} at 95 % (3/n)" if z.get("tightest_upper95") else ""
+            L.append(f"- {z['init']}{nl}: no slip seen for K_m {z['K_m_min']:.3g}–{z['K_m_max']:.3g} "
+                     f"({', '.join(z['points'])}){tight}.")
+        for n in sl.get("notes", []):
+            L.append(f"- {n['init']}: {n['note']}")
+        L.append("")
+        if (cfg.get("periods") or 0) < 50:
+            L.append("Few measured periods per point, so p_s is coarse: treat these barriers as a test of the "
+                     "pipeline, not as the paper's numbers.\n")
+
+    L.append("## Drift of the per-period series\n")
+    dr = load(os.path.join(d, "data", "drift.json"))
+    if dr and dr.get("points"):
+        obs = sorted({o for r in dr["points"] for o in r["drift"]},
+                     key=lambda o: ["p_s", "T_g_star", "hexagonal_fraction", "s_c"].index(o)
+                     if o in ("p_s", "T_g_star", "hexagonal_fraction", "s_c") else 9)
+        L.append("Mean of the second half of the measured periods minus the first half, in units of its "
+                 f"error (z; block means, averaged over seeds). |z| > {dr.get('limit_z', 3):g} is marked **drift**: "
+                 "that point has not settled. s_c grows by construction while tracers spread (convection).\n")
+        if os.path.exists(os.path.join(d, "figures", "series.png")):
+            L.append("![series of the most drifting point](figures/series.png)\n")
+        L.append("| point | seeds | periods | " + " | ".join(f"z({o})" for o in obs) + " |")
+        L.append("|---|---|---|" + "---|" * len(obs))
+        for r in dr["points"]:
+            cells = []
+            for o in obs:
+                z = r["drift"].get(o, {}).get("z")
+                cells.append("–" if z is None or (isinstance(z, float) and math.isnan(z)) else
+                             (f"**{z:.2g}**" if abs(z) > dr.get("limit_z", 3) else f"{z:.2g}"))
+            L.append(f"| {r['point']} | {r['n_seeds']} | {r['periods']} | " + " | ".join(cells) + " |")
+        L.append("")
+    else:
+        L.append("(no sweep/series.csv: the sweep did not write per-period series)\n")
 
     L.append("## Snapshots (colour: local order from psi_6 / psi_4, cutoff 1.2 sigma, thresholds 0.7)\n")
     for s in ("crystal-a", "crystal-b", "random", "driven"):
