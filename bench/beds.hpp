@@ -38,17 +38,20 @@ struct PhaseState {
   double contacts_per_disk = 0.0;  // at this phase, during the warm-up
 };
 
-// A bed driven at Gamma = 2: built (a random pour settles here), ramped over half a period,
-// then one period at full amplitude during which kPhases states are kept.
+// A bed driven at Gamma (2 unless given): built (a random pour settles here), ramped over half a
+// period, then one period at full amplitude during which kPhases states are kept. Gamma = 0 is
+// the bed at rest in a still box, 1 the comoving bed, 2 the bouncing one, 3.5 a convecting one.
+constexpr double kHeadlineGamma = 2.0;
 struct DrivenBed {
   int n = 0;
   Init init = kCrystal;
+  double gamma = kHeadlineGamma;
   Scene scene;  // the perf_configs scene (ramp 0)
   Derived derived;
   std::vector<PhaseState> phases;
   double build_seconds = 0.0;
 };
-const DrivenBed& driven_bed(int n, Init init);
+const DrivenBed& driven_bed(int n, Init init, double gamma = kHeadlineGamma);
 
 // A crystal-A bed at rest in a static box (no drive), settled for a few thousand steps.
 struct StaticBed {
@@ -76,7 +79,9 @@ struct StepTally {
   void sample(const Simulation& sim);
 };
 // ns_per_particle_step and steps_per_second (rates over the measured time), pairs_per_disk,
-// contacts_per_disk, bytes_per_disk (means over samples), steps_between_rebuilds (0: none).
+// contacts_per_disk, bytes_per_disk (means over samples), steps_between_rebuilds (0: none),
+// ns_per_contact (the time over steps x the mean contact count: meaningful in packed beds, where
+// contacts dominate the cost).
 void set_step_counters(benchmark::State& state, const StepTally& t);
 
 // Registers min and max over repetitions next to Google Benchmark's mean/median/stddev/cv.

@@ -9,6 +9,7 @@
 #include <iomanip>
 #include <map>
 #include <sstream>
+#include <tuple>
 #include <utility>
 
 #include "beds.hpp"
@@ -103,17 +104,27 @@ void save_phases(const std::string& file, const std::vector<PhaseState>& phases)
   std::rename(tmp.c_str(), file.c_str());
 }
 
-DrivenBed warm_up(int n, Init init) {
+// The headline bed keeps its scene without a Gamma override (the same cache file and scene text
+// as before beds of other Gamma existed).
+std::vector<std::string> gamma_override(double gamma) {
+  if (gamma == kHeadlineGamma) return {};
+  return {"drive.gamma=" + number(gamma)};
+}
+
+DrivenBed warm_up(int n, Init init, double gamma) {
   DrivenBed bed;
   bed.n = n;
   bed.init = init;
-  bed.scene = paper_scene(n, init);
+  bed.gamma = gamma;
+  bed.scene = paper_scene(n, init, gamma_override(gamma));
   bed.derived = derive(bed.scene);
   const std::string file = cache_file("driven", bed.scene);
   if (load_phases(file, static_cast<std::size_t>(n), bed.phases)) return bed;
 
   const double t0 = now_seconds();
-  const Scene ramped = paper_scene(n, init, {"drive.ramp_periods=0.5"});
+  std::vector<std::string> ramp = gamma_override(gamma);
+  ramp.push_back("drive.ramp_periods=0.5");
+  const Scene ramped = paper_scene(n, init, ramp);
   Simulation sim(ramped, make_initial_disks(ramped, 1), 1);  // a random pour settles here
   const double spp = bed.derived.steps_per_period;
   sim.advance(std::llround(0.5 * spp));
@@ -128,8 +139,8 @@ DrivenBed warm_up(int n, Init init) {
     bed.phases.push_back(std::move(p));
   }
   bed.build_seconds = now_seconds() - t0;
-  std::fprintf(stderr, "bench: warmed up N = %d %s in %.1f s\n", n,
-               init == kRandom ? "random" : "crystal-a", bed.build_seconds);
+  std::fprintf(stderr, "bench: warmed up N = %d %s at Gamma = %g in %.1f s\n", n,
+               init == kRandom ? "random" : "crystal-a", gamma, bed.build_seconds);
   save_phases(file, bed.phases);
   return bed;
 }
@@ -172,11 +183,11 @@ std::vector<DiskSpec> disks_of(const Simulation& sim) {
   return disks;
 }
 
-const DrivenBed& driven_bed(int n, Init init) {
-  static std::map<std::pair<int, int>, DrivenBed> cache;
-  const auto key = std::make_pair(n, static_cast<int>(init));
+const DrivenBed& driven_bed(int n, Init init, double gamma) {
+  static std::map<std::tuple<int, int, double>, DrivenBed> cache;
+  const auto key = std::make_tuple(n, static_cast<int>(init), gamma);
   auto it = cache.find(key);
-  if (it == cache.end()) it = cache.emplace(key, warm_up(n, init)).first;
+  if (it == cache.end()) it = cache.emplace(key, warm_up(n, init, gamma)).first;
   return it->second;
 }
 
@@ -225,6 +236,10 @@ void set_step_counters(benchmark::State& state, const StepTally& t) {
   state.counters["contacts_per_disk"] = t.contacts / s / t.n;
   state.counters["bytes_per_disk"] = t.bytes / s / t.n;
   state.counters["steps_between_rebuilds"] = t.rebuilds > 0 ? t.steps / t.rebuilds : 0.0;
+  const double contacts = t.contacts / s;  // mean contacts in the bed
+  state.counters["ns_per_contact"] =
+      contacts > 0 ? Counter(contacts * per_iter * 1e-9, Counter::kIsIterationInvariantRate | Counter::kInvert)
+                   : Counter(0.0);
 }
 
 void add_min_max(benchmark::internal::Benchmark* b) {

@@ -59,6 +59,18 @@ void BM_StepPhases(benchmark::State& state) {
   state.counters["auto_threads"] = Simulation::automatic_threads(static_cast<std::size_t>(n));
 }
 
+// The regimes a study visits, at the same N: Gamma = 0 (at rest in a still box), 1 (comoving),
+// 2 (bouncing: the headline bed) and 3.5 (convecting); the windows of BM_StepPhases. Arg
+// gamma10 is 10 Gamma.
+void BM_Regimes(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  const int threads = static_cast<int>(state.range(1));
+  const double gamma = static_cast<double>(state.range(3)) / 10.0;
+  const DrivenBed& bed = driven_bed(n, static_cast<Init>(state.range(2)), gamma);
+  auto sims = phase_sims(bed, threads);
+  run_windows(state, sims, window_steps(bed.derived), n, nullptr);
+}
+
 void BM_PhaseProfile(benchmark::State& state) {
   const int n = static_cast<int>(state.range(0));
   const int threads = static_cast<int>(state.range(1));
@@ -119,6 +131,15 @@ void step_args(benchmark::internal::Benchmark* b) {
 
 BENCHMARK(BM_StepPhases)
     ->Apply(step_args)
+    ->Iterations(kPhases)
+    ->UseRealTime()
+    ->MeasureProcessCPUTime()
+    ->Unit(benchmark::kMillisecond)
+    ->Apply(add_min_max);
+
+BENCHMARK(BM_Regimes)
+    ->ArgNames({"N", "threads", "init", "gamma10"})
+    ->ArgsProduct({{200, 800, 1600}, {1, 2}, {0, 1}, {0, 10, 20, 35}})
     ->Iterations(kPhases)
     ->UseRealTime()
     ->MeasureProcessCPUTime()
