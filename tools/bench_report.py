@@ -33,7 +33,7 @@ def parse_name(run_name):
     parts = run_name.split("/")
     params = {}
     for p in parts[1:]:
-        m = re.fullmatch(r"([A-Za-z_]+):(-?\d+)", p)
+        m = re.fullmatch(r"([A-Za-z_][A-Za-z_0-9]*):(-?\d+)", p)
         if m and m.group(1) not in ("iterations", "repeats", "threads_gb"):
             params[m.group(1)] = int(m.group(2))
     return parts[0], params
@@ -217,6 +217,96 @@ def targets(w, rows):
     w("")
 
 
+REGIMES = ((0, "resting (Gamma = 0)"), (10, "comoving (Gamma = 1)"), (20, "bouncing (Gamma = 2)"),
+           (35, "convecting (Gamma = 3.5)"))
+
+
+def regimes(w, rows):
+    """The regimes a study visits (BM_Regimes) and the study-mix row (BM_StudyMix)."""
+    have = [r for r in rows.values() if r.family == "BM_Regimes"]
+    if have:
+        w("## The regimes a study visits (BM_Regimes)\n")
+        w("The windows of BM_StepPhases on the same bed driven at Gamma = 0 (at rest in a still box), "
+          "1 (comoving), 2 (bouncing, the headline bed) and 3.5 (convecting). *× bouncing* is the row's "
+          "time over the bouncing row's at the same N, threads and initial state (one run). *ns/contact* "
+          "is the time over steps × the mean number of contacts.\n")
+        w("| N | threads | init | regime | ns/particle-step (median) | min–max | × bouncing | "
+          "contacts/disk | ns/contact |")
+        w("|---|---|---|---|---|---|---|---|---|")
+        for init in (0, 1):
+            for threads in (1, 2):
+                for n in (200, 800, 1600):
+                    base = find(rows, "BM_Regimes", N=n, threads=threads, init=init, gamma10=20)
+                    for g, label in REGIMES:
+                        r = find(rows, "BM_Regimes", N=n, threads=threads, init=init, gamma10=g)
+                        if r is None or getattr(r, "error", None):
+                            continue
+                        ns = r.stat("ns_per_particle_step")
+                        rel = ratio(ns, base.stat("ns_per_particle_step")) if base else None
+                        w(f"| {n} | {threads} | {INIT[init]} | {label} | **{fmt(ns)}** | "
+                          f"{rng(r, 'ns_per_particle_step')} | {fmt(rel)} | "
+                          f"{fmt(r.stat('contacts_per_disk'))} | {fmt(r.stat('ns_per_contact'))} |")
+        w("")
+    mix = find(rows, "BM_StudyMix")
+    if mix and not getattr(mix, "error", None):
+        w("## The study-mix row (BM_StudyMix)\n")
+        w("The paper study's grid (perf_configs/study/paper.toml), every point stood in for by the nearest "
+          "warmed-up bed (N in {200, 800, 1600}; crystal or random; comoving, bouncing or convecting by its "
+          "Gamma) and weighted by its particle-steps, run as a sweep runs it: two single-thread jobs side by "
+          "side. ns per particle-step is the machine's wall time per particle-step of the whole grid.\n")
+        w("| study-mix ns/particle-step (median) | min–max | stand-in beds | paper study, particle-steps | "
+          "paper study on this machine, 2 jobs |")
+        w("|---|---|---|---|---|")
+        w(f"| **{fmt(mix.stat('ns_per_particle_step'))}** | {rng(mix, 'ns_per_particle_step')} | "
+          f"{fmt(mix.stat('stand_in_beds'))} | {fmt(mix.stat('paper_particle_steps'))} | "
+          f"{fmt(mix.stat('paper_study_hours'))} h |")
+        w("")
+
+
+def packed_targets(w, rows):
+    """The targets of the packed-bed issue, each with the number of this run that decides it."""
+    def ns(family, **kw):
+        r = find(rows, family, **kw)
+        return r.stat("ns_per_particle_step") if r and not getattr(r, "error", None) else None
+
+    lines = []
+    for n in (800, 1600):
+        for init in (0, 1):
+            b = ns("BM_Regimes", N=n, threads=1, init=init, gamma10=20)
+            for g, label in REGIMES[:2]:
+                q = ratio(ns("BM_Regimes", N=n, threads=1, init=init, gamma10=g), b)
+                lines.append((f"{label.split(' ')[0]} ≤ 1.3× bouncing (N = {n}, 1 thread, {INIT[init]})",
+                              f"{fmt(q)}×", None if q is None else q <= 1.3))
+    a = ns("BM_StepPhases", N=1600, threads=2, init=0)
+    lines.append(("N = 1600, 2 threads ≤ 6 ns (bouncing)", f"{fmt(a)} ns", None if a is None else a <= 6))
+    r = find(rows, "BM_StepPhases", N=200, threads=1, init=0)
+    auto = int(r.stat("auto_threads")) if r and r.stat("auto_threads") else None
+    a = ns("BM_StepPhases", N=200, threads=auto, init=0) if auto else None
+    lines.append(("N = 200, automatic thread count ≤ 5 ns", f"{fmt(a)} ns ({auto} thread(s))", None if a is None else a <= 5))
+    ceiling = None
+    for c in rows.values():
+        if c.family == "BM_CoreInterference" and not c.params.get("latency"):
+            ceiling = c.stat("speedup")
+    one, two = ns("BM_StepPhases", N=1600, threads=1, init=0), ns("BM_StepPhases", N=1600, threads=2, init=0)
+    sp = ratio(one, two)
+    if ceiling:
+        lines.append((f"two threads ≥ 0.9 × the ceiling at N = 1600 (ceiling {fmt(ceiling)}×)",
+                      f"{fmt(sp)}× = {fmt(ratio(sp, ceiling) if sp else None)} of the ceiling",
+                      None if sp is None else sp >= 0.9 * ceiling))
+        for n in (800, 1600):
+            a, b = find(rows, "BM_Replicas", N=n, replicas=1), find(rows, "BM_Replicas", N=n, replicas=2)
+            if a and b:
+                q = ratio(b.stat("particle_steps_per_second"), a.stat("particle_steps_per_second"))
+                lines.append((f"two replicas ≥ 0.95 × the ceiling (N = {n})", f"{fmt(q)}× = {fmt(ratio(q, ceiling) if q else None)} of the ceiling",
+                              None if q is None else q >= 0.95 * ceiling))
+    w("## Targets of the packed-bed issue\n")
+    w("| target | this run | |")
+    w("|---|---|---|")
+    for name, value, ok in lines:
+        w(f"| {name} | {value} | {'–' if ok is None else ('met' if ok else '**not met**')} |")
+    w("")
+
+
 def report(context, rows, machine_text):
     out = []
     w = out.append
@@ -310,6 +400,8 @@ def report(context, rows, machine_text):
         w("")
 
     targets(w, rows)
+    packed_targets(w, rows)
+    regimes(w, rows)
 
     # Leave-outs.
     w("## Leave-out rows (1 thread, crystal-a; ratio to the full step of the same N)\n")
