@@ -70,6 +70,12 @@ add_library(vibrodem::driver ALIAS vibrodem_driver)
 target_link_libraries(vibrodem_driver
   PUBLIC vibrodem::core nlohmann_json::nlohmann_json
   PRIVATE tomlplusplus::tomlplusplus vibrodem_flags)
+# The sweep's cost model as calibrated (tools/calibrate_cost.sh), compiled in as the fallback
+# when no cost_model.json is found at run time (src/driver/cost_model.cpp).
+file(READ ${CMAKE_CURRENT_SOURCE_DIR}/perf_configs/cost_model.json VIBRODEM_COST_MODEL_JSON)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/perf_configs/cost_model.json)
+configure_file(cmake/cost_model_data.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/vibrodem_cost_model_data.hpp @ONLY)
+target_include_directories(vibrodem_driver PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 
 file(GLOB VIBRODEM_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/cli/*.cpp)
 add_executable(vibrodem ${VIBRODEM_CLI_SOURCES})

@@ -6,7 +6,9 @@
 #include <vector>
 
 #include "sweep_commands.hpp"
+#include "vibrodem/driver/cost_model.hpp"
 #include "vibrodem/driver/sweep.hpp"
+#include "vibrodem/driver/sweep_status.hpp"
 
 namespace vibrodem::cli {
 
@@ -15,7 +17,6 @@ namespace fs = std::filesystem;
 SweepCommands::SweepCommands(CLI::App& app) {
   sweep_ = app.add_subcommand("sweep", "Run a grid of scene overrides, several points at once");
   sweep_->add_option("sweep", sweep_file_, "Sweep file (TOML: base, output, frames, [set], [grid])")
-      ->required()
       ->check(CLI::ExistingFile);
   sweep_->add_option("--jobs,-j", jobs_, "Points run at once (default: cores / threads-per-job)")
       ->check(CLI::Range(1, 1024));
@@ -24,6 +25,11 @@ SweepCommands::SweepCommands(CLI::App& app) {
   sweep_->add_option("--output,-o", output_, "Output directory (default: the sweep file's output)");
   sweep_->add_flag("--dry-run", dry_run_, "Validate every point and print the plan; run nothing");
   sweep_->add_flag("--quiet", quiet_, "No per-point lines on stderr");
+  sweep_->add_option("--cores", cores_, "With --dry-run: also predict the sweep on this many cores (MPI, 1 thread per rank)")
+      ->check(CLI::Range(1, 1000000));
+  sweep_->add_option("--cost-model", cost_model_, "Cost model file (default: found; docs/study.md, cost model)");
+  sweep_->add_option("--status", status_dir_, "Report on the sweep output folder DIR (done, running, failed, left, ETA)");
+  sweep_->add_flag("--points", status_points_, "With --status: a line per point");
 
   study_ = app.add_subcommand("study", "Run the reduced study and make its figures and report (tools/study.sh)");
   study_->add_option("--output,-o", output_, "Folder for the sweep, figures and report (default: study)");
@@ -40,18 +46,38 @@ int SweepCommands::run() const { return sweep_->parsed() ? run_sweep() : run_stu
 
 int SweepCommands::run_sweep() const {
   try {
+    if (!status_dir_.empty()) {
+      if (!sweep_file_.empty()) {
+        std::fprintf(stderr, "vibrodem: error: give either a sweep file or --status DIR, not both\n");
+        return 2;
+      }
+      SweepStatusOptions so;
+      so.points = status_points_;
+      so.cost_model = cost_model_;
+      print_sweep_status(status_dir_, so);
+      return 0;
+    }
+    if (sweep_file_.empty()) {
+      std::fprintf(stderr, "vibrodem: error: sweep: a sweep file is required (or --status DIR)\n");
+      return 2;
+    }
     const Sweep sweep = load_sweep(sweep_file_, output_);
     SweepOptions options;
     options.jobs = jobs_;
     options.threads_per_job = threads_per_job_;
     options.dry_run = dry_run_;
     options.quiet = quiet_;
+    options.cost_model = cost_model_;
+    options.cores = cores_;
     const SweepReport r = vibrodem::run_sweep(sweep, options);
     if (dry_run_) return 0;
     std::fprintf(stderr,
                  "vibrodem sweep: %zu points: %zu run, %zu already finished, %zu failed; %.1f s; table %s\n",
                  r.points, r.ran, r.skipped, r.failed, r.wall_seconds, r.table.c_str());
     return r.failed > 0 ? 4 : 0;
+  } catch (const CostModelError& e) {
+    std::fprintf(stderr, "vibrodem: error: %s\n", e.what());
+    return 2;
   } catch (const SweepError& e) {
     std::fprintf(stderr, "vibrodem: error: %s\n", e.what());
     return 2;

@@ -21,6 +21,9 @@ class SweepCommands {
   std::string sweep_file_, output_, source_;
   int jobs_ = 0, threads_per_job_ = 1;
   bool dry_run_ = false, quiet_ = false, quick_ = false;
+  std::string cost_model_, status_dir_;  // --cost-model, --status
+  int cores_ = 0;                        // --cores (dry run)
+  bool status_points_ = false;           // --points
 };
 
 }  // namespace vibrodem::cli

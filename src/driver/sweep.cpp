@@ -12,6 +12,7 @@
 #include <map>
 
 #include "sweep_files.hpp"
+#include "vibrodem/driver/cost_model.hpp"
 #include "vibrodem/driver/progress.hpp"
 
 namespace vibrodem {
@@ -25,8 +26,6 @@ using driver::write_atomically;
 namespace fs = std::filesystem;
 
 namespace {
-
-constexpr double kNsPerParticleStep = 50.0;  // planning estimate for --dry-run
 
 // A child process running one point.
 struct Running {
@@ -69,6 +68,8 @@ class SweepRunner {
   void print_plan() const;
   void launch_next();
   void collect(pid_t pid, int status);
+  double eta() const;
+  void write_timing() const;
 
   const Sweep& sweep_;
   const SweepOptions& options_;
@@ -82,6 +83,11 @@ class SweepRunner {
   double pending_cost_ = 0;
   std::map<pid_t, Running> running_;
   std::size_t done_count_ = 0;
+  // The cost model's predictions (driver/cost_model.hpp) and this session's actual seconds.
+  CostModel model_;
+  SweepPrediction predicted_;            // every point, this session's jobs and threads
+  double pending_makespan_ = 0.0;        // predicted wall time of the points to run
+  double actual_ok_ = 0.0, predicted_ok_ = 0.0;  // finished ok points of this session
 };
 
 SweepRunner::SweepRunner(const Sweep& sweep, const SweepOptions& options)
@@ -103,6 +109,11 @@ SweepRunner::SweepRunner(const Sweep& sweep, const SweepOptions& options)
       pending_cost_ += p->cost;
     }
   }
+  model_ = find_cost_model(options.cost_model, sweep.base);
+  predicted_ = predict_sweep(sweep, model_, jobs_, threads_);
+  std::vector<double> pending_seconds;
+  for (const SweepPoint* p : pending_) pending_seconds.push_back(predicted_.seconds[p->index]);
+  pending_makespan_ = list_schedule_makespan(pending_seconds, jobs_);
 }
 
 std::vector<std::string> SweepRunner::command(const SweepPoint& p, const fs::path& dir) const {
@@ -128,15 +139,31 @@ void SweepRunner::print_plan() const {
               sweep_.source.c_str(), report_.points, report_.skipped, pending_.size(), jobs_,
               jobs_ == 1 ? "" : "s", threads_, threads_ == 1 ? "" : "s");
   std::printf("base %s\noutput %s\n", sweep_.base.c_str(), sweep_.output.c_str());
-  std::printf("expected cost: %.3g particle-steps, about %.0f s on %d cores at %.0f ns per particle-step "
-              "(random pours and observers not counted)\n",
-              pending_cost_, pending_cost_ * kNsPerParticleStep * 1e-9 / jobs_, jobs_, kNsPerParticleStep);
-  std::printf("%-40s %10s %8s %8s %12s  %s\n", "point", "Gamma", "K_m", "N_l", "steps", "state");
+  std::printf("cost model %s (calibrated %s on %s, load average %s)\n", model_.source.c_str(),
+              model_.date.c_str(), model_.machine.c_str(), model_.load.c_str());
+  if (!model_.note.empty()) std::printf("cost model note: %s\n", model_.note.c_str());
+  std::printf("%-40s %8s %8s %8s %12s %6s %-10s %10s  %s\n", "point", "Gamma", "K_m", "N_l", "steps", "N",
+              "regime", "predicted", "state");
   for (const SweepPoint* p : order_) {
     const bool done = std::find(pending_.begin(), pending_.end(), p) == pending_.end();
-    std::printf("%-40s %10.4g %8.4g %8.4g %12lld  %s\n", p->name.c_str(), p->derived.gamma,
-                p->derived.k_m, p->derived.n_layers, static_cast<long long>(p->derived.total_steps),
+    std::printf("%-40s %8.4g %8.4g %8.4g %12lld %6d %-10s %9.1fs  %s\n", p->name.c_str(), p->derived.gamma,
+                p->derived.k_m, p->derived.n_layers, static_cast<long long>(p->derived.total_steps), p->particles,
+                regime_name(model_.regime(p->derived.gamma)), predicted_.seconds[p->index],
                 done ? "finished" : "to run");
+  }
+  double pending_total = 0.0;
+  for (const SweepPoint* p : pending_) pending_total += predicted_.seconds[p->index];
+  std::printf("predicted: %.0f s of runs (%s) to run; wall time %s on %d job%s x %d thread%s here "
+              "(whole sweep: %s)\n",
+              pending_total, format_duration(pending_total).c_str(), format_duration(pending_makespan_).c_str(),
+              jobs_, jobs_ == 1 ? "" : "s", threads_, threads_ == 1 ? "" : "s",
+              format_duration(predicted_.makespan_seconds).c_str());
+  if (options_.cores > 0) {
+    // The MPI sweep: rank 0 hands out points, options_.cores worker ranks of 1 thread each run
+    // them side by side (mpirun -np cores+1).
+    const SweepPrediction mpi = predict_sweep(sweep_, model_, options_.cores, 1, true, options_.cores);
+    std::printf("predicted on %d cores (MPI, 1 thread per rank): %s (%.0f s of runs)\n", options_.cores,
+                format_duration(mpi.makespan_seconds).c_str(), mpi.total_seconds);
   }
   if (!pending_.empty()) {
     std::printf("first command:");
@@ -177,6 +204,7 @@ void SweepRunner::collect(pid_t pid, int status) {
   st["status"] = ok ? "ok" : "failed";
   st["exit_code"] = code;
   st["elapsed_seconds"] = elapsed;
+  st["predicted_seconds"] = predicted_.seconds[r.point->index];
   if (ok) {
     fs::rename(r.dir / "summary.json.tmp", r.dir / "summary.json");
   } else {
@@ -193,10 +221,69 @@ void SweepRunner::collect(pid_t pid, int status) {
     err << r.point->name << ": " << why << "\n--- last lines of log.txt ---\n" << log_tail << "\n";
   }
   write_atomically(r.dir / "status.json", st.dump(2) + "\n");
+  if (ok) {
+    actual_ok_ += elapsed;
+    predicted_ok_ += predicted_.seconds[r.point->index];
+  }
+  if (!options_.quiet) {
+    const std::size_t left = pending_.size() + running_.size();
+    std::fprintf(stderr, "vibrodem sweep: [%zu/%zu] %s %s (%.1f s; predicted %.1f s)%s%s; %zu left%s%s\n",
+                 done_count_, report_.points - report_.skipped, r.point->name.c_str(), ok ? "ok" : "FAILED",
+                 elapsed, predicted_.seconds[r.point->index], ok ? "" : ": ",
+                 ok ? "" : st["error"].get<std::string>().c_str(), left, left ? ", ETA " : "",
+                 left ? format_duration(eta()).c_str() : "");
+  }
+}
+
+// Seconds until the sweep is done: the cost model's predictions scaled by this session's
+// actual / predicted so far, the running points' remainders first, then list scheduling.
+double SweepRunner::eta() const {
+  const double ratio = predicted_ok_ > 0 ? actual_ok_ / predicted_ok_ : 1.0;
+  const double now = wall_clock();
+  std::vector<double> busy;
+  for (const auto& [pid, r] : running_)
+    busy.push_back(std::max(0.0, ratio * predicted_.seconds[r.point->index] - (now - r.start)));
+  std::vector<double> rest;
+  for (const SweepPoint* p : pending_) rest.push_back(ratio * predicted_.seconds[p->index]);
+  return list_schedule_makespan(rest, jobs_, busy);
+}
+
+// timing.json: the whole sweep's predicted wall time against the sessions' actual ones
+// (a sweep resumed over several invocations adds its sessions).
+void SweepRunner::write_timing() const {
+  const fs::path file = out_ / "timing.json";
+  const Json old = parse_json_file(file);
+  Json sessions = old.is_object() && old.contains("sessions") && old["sessions"].is_array() ? old["sessions"]
+                                                                                             : Json::array();
+  Json session;
+  session["ran"] = report_.ran;
+  session["failed"] = report_.failed;
+  session["jobs"] = jobs_;
+  session["threads_per_job"] = threads_;
+  session["predicted_seconds"] = pending_makespan_;
+  session["actual_seconds"] = report_.wall_seconds;
+  sessions.push_back(session);
+  double actual = 0.0;
+  for (const Json& s : sessions) actual += s.value("actual_seconds", 0.0);
+  Json t;
+  t["predicted_seconds"] = predicted_.makespan_seconds;
+  t["actual_seconds"] = actual;
+  t["ratio"] = predicted_.makespan_seconds > 0 ? actual / predicted_.makespan_seconds : 0.0;
+  t["jobs"] = jobs_;
+  t["threads_per_job"] = threads_;
+  t["calibration"] = model_.source;
+  t["calibration_date"] = model_.date;
+  t["points"] = report_.points;
+  t["sessions"] = sessions;
+  write_atomically(file, t.dump(2) + "\n");
   if (!options_.quiet)
-    std::fprintf(stderr, "vibrodem sweep: [%zu/%zu] %-40s %s (%.1f s)%s%s\n", done_count_,
-                 report_.points - report_.skipped, r.point->name.c_str(), ok ? "ok" : "FAILED", elapsed,
-                 ok ? "" : ": ", ok ? "" : st["error"].get<std::string>().c_str());
+    std::fprintf(stderr,
+                 "vibrodem sweep: predicted %s, actual %s this session (%zu run; ratio %.2f); whole sweep "
+                 "predicted %s, actual %s over %zu session%s (timing.json)\n",
+                 format_duration(pending_makespan_).c_str(), format_duration(report_.wall_seconds).c_str(),
+                 report_.ran, pending_makespan_ > 0 ? report_.wall_seconds / pending_makespan_ : 0.0,
+                 format_duration(predicted_.makespan_seconds).c_str(), format_duration(actual).c_str(),
+                 sessions.size(), sessions.size() == 1 ? "" : "s");
 }
 
 SweepReport SweepRunner::run() {
@@ -225,6 +312,7 @@ SweepReport SweepRunner::run() {
   }
   write_sweep_table(sweep_, report_);
   report_.wall_seconds = wall_clock() - start_;
+  if (report_.ran > 0) write_timing();
   return report_;
 }
 

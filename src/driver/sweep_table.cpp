@@ -67,6 +67,7 @@ void write_sweep_table(const Sweep& sweep, SweepReport& report) {
   csv << "point";
   for (const auto& g : sweep.grid) csv << "," << csv_field(g.first);
   csv << ",status,exit_code,N,init,steps,wall_seconds,elapsed_seconds,ns_per_particle_step,Gamma,K_m,N_l";
+  csv << ",predicted_seconds";  // the cost model's, written into status.json by the sweep
   for (const std::string& o : observables) csv << "," << csv_field(o);
   csv << ",error\n";
   std::size_t failed_rows = 0;
@@ -95,6 +96,7 @@ void write_sweep_table(const Sweep& sweep, SweepReport& report) {
         << total(s, "total_wall_seconds", "wall_seconds") << "," << field(st, "elapsed_seconds") << ","
         << total(s, "total_ns_per_particle_step", "ns_per_particle_step") << "," << number(p.derived.gamma) << ","
         << number(p.derived.k_m) << "," << number(p.derived.n_layers);
+    csv << "," << field(st, "predicted_seconds");
     const Json obs = s.is_object() && s.contains("observables") ? s["observables"] : Json();
     for (const std::string& o : observables) csv << "," << csv_field(field(obs, o.c_str()));
     csv << "," << csv_field(ok ? std::string() : field(st, "error")) << "\n";

@@ -58,6 +58,8 @@ struct SweepOptions {
   int threads_per_job = 1;
   bool dry_run = false;    // print the plan, run nothing
   bool quiet = false;      // no per-point lines
+  std::string cost_model;  // the cost model file ("": found, driver/cost_model.hpp find_cost_model)
+  int cores = 0;           // --dry-run: also predict the sweep on this many cores (MPI, 1 thread per rank)
 };
 
 struct SweepReport {
