@@ -23,9 +23,12 @@ using Json = nlohmann::json;
 
 const char* regime_name(CostRegime r) {
   switch (r) {
-    case CostRegime::kResting: return "resting";
-    case CostRegime::kBouncing: return "bouncing";
-    case CostRegime::kConvecting: return "convecting";
+    case CostRegime::kResting:
+      return "resting";
+    case CostRegime::kBouncing:
+      return "bouncing";
+    case CostRegime::kConvecting:
+      return "convecting";
   }
   return "?";
 }
@@ -43,8 +46,10 @@ CostModel CostModel::parse(const std::string& json_text, const std::string& sour
     const Json j = Json::parse(json_text);
     if (j.contains("machine")) {
       const Json& mc = j["machine"];
-      m.machine = mc.value("cpu", std::string()) + ", " + std::to_string(mc.value("cores", 0)) + " cores";
-      m.load = mc.value("load_average_before", std::string()) + " / " + mc.value("load_average_after", std::string());
+      m.machine =
+          mc.value("cpu", std::string()) + ", " + std::to_string(mc.value("cores", 0)) + " cores";
+      m.load = mc.value("load_average_before", std::string()) + " / " +
+               mc.value("load_average_after", std::string());
     }
     m.date = j.value("date", std::string());
     if (j.contains("regimes")) {
@@ -57,11 +62,13 @@ CostModel CostModel::parse(const std::string& json_text, const std::string& sour
       x.n = e.at("N").get<int>();
       x.gamma = e.at("gamma").get<double>();
       x.ns = e.at("ns_per_particle_step").get<double>();
-      if (x.n <= 0 || !(x.ns > 0)) throw CostModelError(source + ": a table entry with N or ns <= 0");
+      if (x.n <= 0 || !(x.ns > 0))
+        throw CostModelError(source + ": a table entry with N or ns <= 0");
       m.table.push_back(x);
     }
     if (j.contains("pour_seconds"))
-      for (const Json& e : j["pour_seconds"]) m.pour_seconds.emplace_back(e.at("N").get<int>(), e.at("seconds").get<double>());
+      for (const Json& e : j["pour_seconds"])
+        m.pour_seconds.emplace_back(e.at("N").get<int>(), e.at("seconds").get<double>());
     std::sort(m.pour_seconds.begin(), m.pour_seconds.end());
     m.reference_dt = j.at("reference").at("dt").get<double>();
     m.startup_seconds = j.value("startup_seconds", 0.0);
@@ -74,7 +81,8 @@ CostModel CostModel::parse(const std::string& json_text, const std::string& sour
     m.observers_off_factor = std::min(1.0, m.observers_off_factor);
     m.note = j.value("note", std::string());
   } catch (const Json::exception& e) {
-    throw CostModelError(source + ": not a cost model (tools/calibrate_cost.sh writes one): " + e.what());
+    throw CostModelError(source +
+                         ": not a cost model (tools/calibrate_cost.sh writes one): " + e.what());
   }
   if (std::none_of(m.table.begin(), m.table.end(), [](const Entry& e) { return !e.random; }))
     throw CostModelError(source + ": the cost model has no crystal entries");
@@ -178,7 +186,8 @@ double predicted_ns_per_particle_step(const CostModel& m, const CostQuery& q) {
 }
 
 double predicted_seconds(const CostModel& m, const CostQuery& q) {
-  const double loop = predicted_ns_per_particle_step(m, q) * 1e-9 * q.particles * static_cast<double>(q.steps);
+  const double loop =
+      predicted_ns_per_particle_step(m, q) * 1e-9 * q.particles * static_cast<double>(q.steps);
   double pour = 0.0;
   if (q.random) {
     pour = pour_seconds(m, q.particles) * contention(m, q) / thread_speedup(m, q.threads);
@@ -188,7 +197,8 @@ double predicted_seconds(const CostModel& m, const CostQuery& q) {
 }
 
 CostModel compiled_cost_model() {
-  return CostModel::parse(kCompiledCostModel, std::string("compiled-in (") + kCompiledCostModelSource + " at build time)");
+  return CostModel::parse(kCompiledCostModel, std::string("compiled-in (") +
+                                                  kCompiledCostModelSource + " at build time)");
 }
 
 CostModel find_cost_model(const std::string& file, const std::string& sweep_base) {
@@ -204,15 +214,19 @@ CostModel find_cost_model(const std::string& file, const std::string& sweep_base
   }
   std::vector<fs::path> roots;
   const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-  for (fs::path p = exe.parent_path(); !p.empty() && p != p.root_path(); p = p.parent_path()) roots.push_back(p);
-  for (fs::path p = fs::current_path(ec); !p.empty() && p != p.root_path(); p = p.parent_path()) roots.push_back(p);
+  for (fs::path p = exe.parent_path(); !p.empty() && p != p.root_path(); p = p.parent_path())
+    roots.push_back(p);
+  for (fs::path p = fs::current_path(ec); !p.empty() && p != p.root_path(); p = p.parent_path())
+    roots.push_back(p);
   for (const fs::path& r : roots)
-    if (fs::is_regular_file(r / "perf_configs/cost_model.json", ec) && fs::is_regular_file(r / "tools/calibrate_cost.sh", ec))
+    if (fs::is_regular_file(r / "perf_configs/cost_model.json", ec) &&
+        fs::is_regular_file(r / "tools/calibrate_cost.sh", ec))
       return read(r / "perf_configs/cost_model.json");
   return compiled_cost_model();
 }
 
-double list_schedule_makespan(const std::vector<double>& durations, int workers, std::vector<double> busy_until) {
+double list_schedule_makespan(const std::vector<double>& durations, int workers,
+                              std::vector<double> busy_until) {
   busy_until.resize(static_cast<std::size_t>(std::max(1, workers)), 0.0);
   for (double d : durations) {
     auto free_first = std::min_element(busy_until.begin(), busy_until.end());
@@ -221,7 +235,8 @@ double list_schedule_makespan(const std::vector<double>& durations, int workers,
   return *std::max_element(busy_until.begin(), busy_until.end());
 }
 
-CostQuery cost_query(const Sweep& sweep, const SweepPoint& point, int threads, int side_by_side, int cores) {
+CostQuery cost_query(const Sweep& sweep, const SweepPoint& point, int threads, int side_by_side,
+                     int cores) {
   CostQuery q;
   q.particles = point.particles;
   q.random = point.init == "random";
@@ -250,12 +265,14 @@ SweepPrediction predict_sweep(const Sweep& sweep, const CostModel& model, int jo
   for (std::size_t i = 0; i < sweep.points.size(); ++i)
     if (!skip_finished || !sweep_point_finished(sweep, sweep.points[i])) r.order.push_back(i);
   // The sweep's run order: largest particles x steps first, grid order among equals.
-  std::stable_sort(r.order.begin(), r.order.end(),
-                   [&](std::size_t a, std::size_t b) { return sweep.points[a].cost > sweep.points[b].cost; });
+  std::stable_sort(r.order.begin(), r.order.end(), [&](std::size_t a, std::size_t b) {
+    return sweep.points[a].cost > sweep.points[b].cost;
+  });
   const int side = std::min<int>(r.jobs, std::max<std::size_t>(1, r.order.size()));
   std::vector<double> durations;
   for (std::size_t i : r.order) {
-    r.seconds[i] = predicted_seconds(model, cost_query(sweep, sweep.points[i], r.threads, side, cores));
+    r.seconds[i] =
+        predicted_seconds(model, cost_query(sweep, sweep.points[i], r.threads, side, cores));
     durations.push_back(r.seconds[i]);
     r.total_seconds += r.seconds[i];
   }

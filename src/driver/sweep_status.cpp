@@ -50,7 +50,8 @@ double start_seconds(const Json& start) {
 
 // Is the process of running.json alive on this host? kill(pid, 0): no signal, only the check.
 bool alive(const Json& running, std::string& note) {
-  if (!running.is_object() || !running.contains("pid") || !running["pid"].is_number_integer()) return false;
+  if (!running.is_object() || !running.contains("pid") || !running["pid"].is_number_integer())
+    return false;
   const long pid = running["pid"].get<long>();
   const std::string host = running.value("host", std::string());
   if (!host.empty() && host != host_name()) {
@@ -64,10 +65,14 @@ bool alive(const Json& running, std::string& note) {
 
 const char* state_name(State s) {
   switch (s) {
-    case State::kDone: return "done";
-    case State::kRunning: return "running";
-    case State::kFailed: return "failed";
-    case State::kLeft: return "left";
+    case State::kDone:
+      return "done";
+    case State::kRunning:
+      return "running";
+    case State::kFailed:
+      return "failed";
+    case State::kLeft:
+      return "left";
   }
   return "?";
 }
@@ -78,12 +83,14 @@ void print_sweep_status(const std::string& dir_text, const SweepStatusOptions& o
   const fs::path dir(dir_text);
   std::error_code ec;
   if (!fs::is_directory(dir, ec))
-    throw SweepError(dir_text + ": not a folder (expected a sweep output folder holding points.json)");
+    throw SweepError(dir_text +
+                     ": not a folder (expected a sweep output folder holding points.json)");
   const Json points = parse_json_file(dir / "points.json");
   if (!points.is_array())
     throw SweepError(dir_text + ": not a sweep output folder: " +
-                     (fs::exists(dir / "points.json", ec) ? "points.json does not parse as a list of points"
-                                                          : "no points.json (vibrodem sweep writes it)"));
+                     (fs::exists(dir / "points.json", ec)
+                          ? "points.json does not parse as a list of points"
+                          : "no points.json (vibrodem sweep writes it)"));
   const Json timing = parse_json_file(dir / "timing.json");
   std::string base;
   for (const Json& p : points)
@@ -105,7 +112,8 @@ void print_sweep_status(const std::string& dir_text, const SweepStatusOptions& o
     std::string note;
     if (summary.is_object() && summary.value("completed", false) == true) {
       s.state = State::kDone;
-      if (st.is_object() && st.contains("elapsed_seconds")) s.actual = st.value("elapsed_seconds", -1.0);
+      if (st.is_object() && st.contains("elapsed_seconds"))
+        s.actual = st.value("elapsed_seconds", -1.0);
     } else if (fs::exists(pd / "running.json", ec) && alive(running, note)) {
       s.state = State::kRunning;
       const double t0 = start_seconds(running.value("start", Json()));
@@ -118,8 +126,9 @@ void print_sweep_status(const std::string& dir_text, const SweepStatusOptions& o
   }
   std::size_t running_count = 0;
   for (const PointStatus& s : status) running_count += s.state == State::kRunning;
-  const int jobs = std::max<int>(
-      1, running_count > 0 ? static_cast<int>(running_count) : (timing.is_object() ? timing.value("jobs", 1) : 1));
+  const int jobs =
+      std::max<int>(1, running_count > 0 ? static_cast<int>(running_count)
+                                         : (timing.is_object() ? timing.value("jobs", 1) : 1));
   // Predictions as the sweep made them: each point next to jobs-1 others.
   for (std::size_t i = 0; i < status.size(); ++i) {
     const Json& p = points[i];
@@ -136,7 +145,8 @@ void print_sweep_status(const std::string& dir_text, const SweepStatusOptions& o
       q.dt = d.dt;
       q.threads = threads;
       q.side_by_side = jobs;
-      q.observers = scene.measure.tracers || scene.measure.temperature || scene.measure.slip || scene.measure.order;
+      q.observers = scene.measure.tracers || scene.measure.temperature || scene.measure.slip ||
+                    scene.measure.order;
       status[i].predicted = predicted_seconds(model, q);
     } catch (const std::exception& e) {
       if (status[i].note.empty()) status[i].note = std::string("no prediction: ") + e.what();
@@ -163,16 +173,17 @@ void print_sweep_status(const std::string& dir_text, const SweepStatusOptions& o
   std::sort(rest.begin(), rest.end(), std::greater<>());  // the sweep runs the largest first
   const double eta = list_schedule_makespan(rest, jobs, busy);
 
-  std::printf("sweep %s: %zu points: %zu done, %zu running, %zu failed, %zu left\n", dir_text.c_str(), status.size(),
-              counts[0], counts[1], counts[2], counts[3]);
+  std::printf("sweep %s: %zu points: %zu done, %zu running, %zu failed, %zu left\n",
+              dir_text.c_str(), status.size(), counts[0], counts[1], counts[2], counts[3]);
   std::printf("cost model %s (calibrated %s)\n", model.source.c_str(), model.date.c_str());
   if (predicted_sum > 0)
-    std::printf("finished points: %.1f s actual, %.1f s predicted (ratio %.2f)\n", actual_sum, predicted_sum, ratio);
+    std::printf("finished points: %.1f s actual, %.1f s predicted (ratio %.2f)\n", actual_sum,
+                predicted_sum, ratio);
   if (counts[1] + counts[2] + counts[3] == 0)
     std::printf("all points done\n");
   else
-    std::printf("ETA %s on %d job%s (failed points counted as to be run again)\n", format_duration(eta).c_str(),
-                jobs, jobs == 1 ? "" : "s");
+    std::printf("ETA %s on %d job%s (failed points counted as to be run again)\n",
+                format_duration(eta).c_str(), jobs, jobs == 1 ? "" : "s");
   if (timing.is_object())
     std::printf("timing.json: predicted %s, actual %s over %zu session(s)\n",
                 format_duration(timing.value("predicted_seconds", 0.0)).c_str(),
@@ -184,10 +195,12 @@ void print_sweep_status(const std::string& dir_text, const SweepStatusOptions& o
     std::printf("%-40s %-8s %10s %10s  %s\n", "point", "state", "predicted", "actual", "note");
     for (const PointStatus& s : status) {
       char actual[32] = "";
-      if (s.actual >= 0) std::snprintf(actual, sizeof actual, "%.1fs", s.actual);
-      else if (s.running_for >= 0) std::snprintf(actual, sizeof actual, "%.0fs so far", s.running_for);
-      std::printf("%-40s %-8s %9.1fs %10s  %s\n", s.name.c_str(), state_name(s.state), s.predicted, actual,
-                  s.note.c_str());
+      if (s.actual >= 0)
+        std::snprintf(actual, sizeof actual, "%.1fs", s.actual);
+      else if (s.running_for >= 0)
+        std::snprintf(actual, sizeof actual, "%.0fs so far", s.running_for);
+      std::printf("%-40s %-8s %9.1fs %10s  %s\n", s.name.c_str(), state_name(s.state), s.predicted,
+                  actual, s.note.c_str());
     }
   }
 }

@@ -82,7 +82,8 @@ TEST(CostModel, InterpolatesInGammaOnlyWithinARegime) {
 
 TEST(CostModel, RandomFactorThreadsJobsObservers) {
   const CostModel m = CostModel::parse(kModel, "test");
-  EXPECT_NEAR(predicted_ns_per_particle_step(m, query(1000, 1.5, true)), 20.0, 1e-9);  // x2 measured at N=100
+  EXPECT_NEAR(predicted_ns_per_particle_step(m, query(1000, 1.5, true)), 20.0,
+              1e-9);  // x2 measured at N=100
   CostQuery q = query(100, 1.5);
   q.threads = 2;
   EXPECT_NEAR(predicted_ns_per_particle_step(m, q), 5.0 / 1.5, 1e-9);
@@ -119,7 +120,8 @@ TEST(CostModel, MonotoneInN) {
         double last = 0.0;
         for (int n = 50; n <= 10000; n = n * 5 / 4 + 1) {
           const double s = predicted_seconds(m, query(n, gamma, random));
-          EXPECT_GT(s, last) << m.source << " N=" << n << " Gamma=" << gamma << " random=" << random;
+          EXPECT_GT(s, last) << m.source << " N=" << n << " Gamma=" << gamma
+                             << " random=" << random;
           last = s;
         }
       }

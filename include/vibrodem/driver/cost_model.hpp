@@ -26,11 +26,11 @@ enum class CostRegime { kResting, kBouncing, kConvecting };
 const char* regime_name(CostRegime r);
 
 struct CostModel {
-  std::string source;       // the file it was read from, or "compiled-in (FILE at build time)"
-  std::string machine;      // the calibration's machine ("cpu, N cores")
-  std::string date;         // of the calibration
-  std::string load;         // load average during the calibration ("before / after")
-  std::string note;         // the calibration's warning (a loaded machine), or ""
+  std::string source;   // the file it was read from, or "compiled-in (FILE at build time)"
+  std::string machine;  // the calibration's machine ("cpu, N cores")
+  std::string date;     // of the calibration
+  std::string load;     // load average during the calibration ("before / after")
+  std::string note;     // the calibration's warning (a loaded machine), or ""
   double bouncing_from = 1.1, convecting_from = 3.0;  // Gamma boundaries of the regimes
 
   // Time-loop speed at the reference dt on 1 thread, 1 job: one entry per measured probe.
@@ -41,12 +41,13 @@ struct CostModel {
     double ns = 0.0;  // ns per particle-step
   };
   std::vector<Entry> table;
-  std::vector<std::pair<int, double>> pour_seconds;  // N -> seconds of the random pour at reference_dt
+  std::vector<std::pair<int, double>>
+      pour_seconds;  // N -> seconds of the random pour at reference_dt
   double reference_dt = 0.0;
   double startup_seconds = 0.0;      // process start, scene set-up and summary beyond the time loop
   double side_by_side_factor = 1.0;  // each job's slowdown when 2 or more run at once
   double two_thread_speedup = 1.0;   // one job on 2 threads against 1
-  double observers_off_factor = 1.0; // time loop without observers / with all of them
+  double observers_off_factor = 1.0;  // time loop without observers / with all of them
 
   CostRegime regime(double gamma) const;
   // Reads the calibration file's JSON (tools/calibrate_cost.sh); throws CostModelError.
@@ -63,7 +64,7 @@ struct CostQuery {
   int threads = 1;       // OpenMP threads of the run
   int side_by_side = 1;  // runs going on at once on the machine
   int cores = 0;         // cores of the machine (0: not checked); more threads than cores slow down
-  bool observers = true; // any of measure.{tracers,temperature,slip,order}
+  bool observers = true;  // any of measure.{tracers,temperature,slip,order}
 };
 
 // Time-loop ns per particle-step of the query (threads and side-by-side jobs included).
@@ -90,9 +91,10 @@ CostQuery cost_query(const Sweep& sweep, const SweepPoint& point, int threads, i
 
 struct SweepPrediction {
   std::vector<double> seconds;  // per point, grid order (0 for finished points when skipped)
-  std::vector<std::size_t> order;  // indices of the predicted points in run order (largest cost first)
-  double total_seconds = 0.0;      // sum over the predicted points (one job's CPU time)
-  double makespan_seconds = 0.0;   // wall time on `jobs` workers by list scheduling
+  std::vector<std::size_t>
+      order;                   // indices of the predicted points in run order (largest cost first)
+  double total_seconds = 0.0;  // sum over the predicted points (one job's CPU time)
+  double makespan_seconds = 0.0;  // wall time on `jobs` workers by list scheduling
   int jobs = 1, threads = 1;
 };
 // Predicts every point (skip_finished: only those not yet finished) run `jobs` at a time with
