@@ -22,6 +22,9 @@ class SweepCommands {
   std::string scale_, study_sweep_;  // study: --scale, --sweep
   int jobs_ = 0, threads_per_job_ = 1;
   bool dry_run_ = false, quiet_ = false, quick_ = false;
+  std::string cost_model_, status_dir_;  // --cost-model, --status
+  int cores_ = 0;                        // --cores (dry run)
+  bool status_points_ = false;           // --points
 };
 
 }  // namespace vibrodem::cli
