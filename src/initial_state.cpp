@@ -283,6 +283,34 @@ void mark_tracers(std::vector<DiskSpec>& disks, int count) {
   for (std::size_t k = 0; k < idx.size(); ++k) disks[idx[k]].tracer = k < static_cast<std::size_t>(count);
 }
 
+void jitter_velocities(const Scene& s, std::vector<DiskSpec>& disks) {
+  if (s.particles.seed == 0 || s.particles.jitter == 0.0 || disks.empty()) return;
+  double sigma = 0.0;
+  for (const auto& d : disks) sigma += d.diameter;
+  sigma /= static_cast<double>(disks.size());
+  const double g = s.gravity > 0.0 ? s.gravity : 1.0;
+  const double scale = s.particles.jitter * std::sqrt(g * sigma);
+  // mt19937_64's sequence is fixed by the standard and uniform01 converts it by hand
+  // (std::uniform_real_distribution's output is implementation-defined), so the jitter is
+  // the same on every platform. Drawn in id order: vx, vz of disk 0, then disk 1, ...
+  std::mt19937_64 rng(s.particles.seed);
+  double mx = 0.0, mz = 0.0, m = 0.0;
+  for (auto& d : disks) {
+    d.vx = scale * (2.0 * uniform01(rng) - 1.0);
+    d.vz = scale * (2.0 * uniform01(rng) - 1.0);
+    const double mi = disk_mass(s.particles.density, d.diameter);
+    mx += mi * d.vx;
+    mz += mi * d.vz;
+    m += mi;
+  }
+  // No net momentum: the bed's centre of mass must not drift because of the jitter.
+  const double ux = mx / m, uz = mz / m;
+  for (auto& d : disks) {
+    d.vx -= ux;
+    d.vz -= uz;
+  }
+}
+
 std::vector<DiskSpec> make_initial_disks(const Scene& s, int threads,
                                          const SettleCallback& progress) {
   std::vector<DiskSpec> disks;
@@ -290,9 +318,11 @@ std::vector<DiskSpec> make_initial_disks(const Scene& s, int threads,
   switch (s.particles.init) {
     case InitKind::kCrystalA:
       disks = crystal_a(s);
+      jitter_velocities(s, disks);
       break;
     case InitKind::kCrystalB:
       disks = crystal_b(s);
+      jitter_velocities(s, disks);
       break;
     case InitKind::kRandom: {
       double pour_height = 0.0;

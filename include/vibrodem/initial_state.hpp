@@ -44,6 +44,13 @@ inline constexpr double kLockedCrystalGap = 0.01;
 std::vector<DiskSpec> settle(const Scene& scene, std::vector<DiskSpec> disks, double pour_height,
                              int threads, const SettleCallback& progress = {});
 
+// Crystals (make_initial_disks calls it for crystal-a and crystal-b): gives each disk velocity
+// components uniform in [-jitter, jitter] sqrt(g sigma) (sigma the mean diameter, g = 1 when
+// gravity is 0), drawn in id order from std::mt19937_64(particles.seed), then removes the
+// mass-weighted mean, so the jitter carries no momentum. Nothing changes (bitwise) when
+// particles.seed or particles.jitter is 0. Positions are not touched.
+void jitter_velocities(const Scene& scene, std::vector<DiskSpec>& disks);
+
 // Flags as tracers the disks of one horizontal line at mid-bed: with count < 0 the
 // disks crossed by the line (for a crystal, the row nearest mid-height), otherwise
 // the count disks nearest to it.

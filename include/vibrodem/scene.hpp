@@ -74,7 +74,10 @@ struct Scene {
     double diameter = 1.0;
     double density = 4.0 / 3.14159265358979323846;  // mass = density * pi d^2 / 4 (so m = 1 for d = 1)
     InitKind init = InitKind::kCrystalA;
-    std::uint64_t seed = 1;
+    std::uint64_t seed = 1;  // random pour; crystals: seed of the velocity jitter (0: none)
+    // Crystals: each disk starts with velocity components uniform in
+    // [-jitter, jitter] sqrt(g sigma), net momentum removed (0: at rest; docs/model.md).
+    double jitter = 1e-3;
     std::vector<DiskSpec> disks;  // init = list
     double pour_height = 0.0;     // random: height of the pour region (0 = chosen automatically)
     double settle_speed = 1e-3;   // random: at rest when max |v| < settle_speed [sqrt(g sigma)]

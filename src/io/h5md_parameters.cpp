@@ -57,6 +57,7 @@ void write_scene_attributes(const SeriesFile& f, hid_t params, const Scene& scen
   f.attr_string(g, "init", init_name(scene.particles.init).file, pv);
   const std::uint64_t seed = scene.particles.seed;
   f.attr_numeric(g, "seed", H5T_STD_U64LE, H5T_NATIVE_UINT64, &seed, 1, false, pv);
+  f.attr_double(g, "jitter", scene.particles.jitter, pv);
 }
 
 }  // namespace

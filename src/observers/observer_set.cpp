@@ -37,10 +37,30 @@ std::int64_t ObserverSet::next_sample_step() const noexcept {
 }
 
 void ObserverSet::sample(const Snapshot& s, int phase, std::int64_t cycle) {
-  if (tracers_) tracers_->sample(s, phase, cycle);
-  if (temperature_) temperature_->sample(s, phase, cycle);
-  if (slip_) slip_->sample(s, phase, cycle);
-  if (order_) order_->sample(s, phase, cycle);
+  // The per-period series reads what each observer has just computed (a few additions per
+  // sample): whether it took a value is told by its counter moving.
+  series_.begin(cycle, schedule_.time_of(cycle, 0));
+  if (tracers_) {
+    const std::int64_t before = tracers_->variance_cycles();
+    tracers_->sample(s, phase, cycle);
+    if (tracers_->variance_cycles() > before) series_.set_s_c(cycle, tracers_->last_variance());
+  }
+  if (temperature_) {
+    const std::int64_t before = temperature_->samples();
+    temperature_->sample(s, phase, cycle);
+    if (temperature_->samples() > before) series_.add_temperature(cycle, temperature_->last_t_g_star());
+  }
+  if (slip_) {
+    // A slip period closes at phase 0 of the cycle after the one it started in.
+    const std::int64_t before = slip_->periods();
+    slip_->sample(s, phase, cycle);
+    if (slip_->periods() > before) series_.set_p_s(cycle - 1, slip_->series().back());
+  }
+  if (order_) {
+    const std::int64_t before = order_->samples();
+    order_->sample(s, phase, cycle);
+    if (order_->samples() > before) series_.add_hexagonal(cycle, order_->last().hexagonal_fraction);
+  }
   ++samples_;
   last_step_ = s.step;
   last_time_ = s.time;
@@ -85,6 +105,8 @@ ObservableRows ObserverSet::finish_rows() {
     put("p_s", slip_->p_s());
     put("p_s_stderr", slip_->p_s_stderr());
     put("slip_periods", static_cast<double>(slip_->periods()));
+    put("slips_total", static_cast<double>(slip_->slips_total()));
+    put("disk_periods", static_cast<double>(slip_->disk_periods()));
     put("bulk_disks", slip_->mean_bulk());
   }
   if (order_ && order_->samples() > 0) {
@@ -111,6 +133,8 @@ void ObserverSet::summary(nlohmann::ordered_json& j) const {
   o["p_s"] = value(sl, sl ? slip_->p_s() : 0.0);
   o["p_s_stderr"] = value(sl && slip_->periods() > 1, sl ? slip_->p_s_stderr() : 0.0);
   o["slip_periods"] = value(bool(slip_), slip_ ? slip_->periods() : 0);
+  o["slips_total"] = value(bool(slip_), slip_ ? slip_->slips_total() : 0);
+  o["disk_periods"] = value(bool(slip_), slip_ ? slip_->disk_periods() : 0);
   const bool ord = order_ && order_->samples() > 0;
   o["hexagonal_fraction"] = value(ord, ord ? order_->hexagonal_fraction() : 0.0);
   // Extras, present only for the measurements that are on.
@@ -142,6 +166,9 @@ void ObserverSet::summary(nlohmann::ordered_json& j) const {
   }
   if (unschedulable()) o["error"] = "measure needs drive.omega > 0: no drive period to sample";
   j["observables"] = std::move(o);
+  nlohmann::ordered_json series;
+  series_.to_json(series);
+  j["series"] = std::move(series);
 }
 
 }  // namespace vibrodem

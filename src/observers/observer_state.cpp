@@ -102,6 +102,8 @@ void SlipObserver::save_state(StateRecord& r, const std::string& p) const {
   r.put_ints(p + "slipped", slipped_);
   r.put_reals(p + "series", series_);
   r.put(p + "bulk_sum", bulk_sum_);
+  r.put_int(p + "slips_total", slips_total_);
+  r.put_int(p + "disk_periods", disk_periods_);
   r.put_int(p + "last_bulk", last_bulk_);
   r.put_int(p + "last_slipped_count", last_slipped_count_);
   r.put_int(p + "pending", pending_);
@@ -134,6 +136,10 @@ void SlipObserver::load_state(const StateRecord& r, const std::string& p) {
   const auto& series = r.real_array(p + "series");
   series_.assign(series.begin(), series.end());
   bulk_sum_ = r.real(p + "bulk_sum");
+  slips_total_ = r.integer(p + "slips_total");
+  disk_periods_ = r.integer(p + "disk_periods");
+  if (slips_total_ < 0 || disk_periods_ < slips_total_)
+    throw CheckpointError("slip observer: slips_total outside 0 .. disk_periods");
   last_bulk_ = r.integer(p + "last_bulk");
   last_slipped_count_ = r.integer(p + "last_slipped_count");
   pending_ = r.flag(p + "pending");
@@ -192,6 +198,7 @@ void ObserverSet::save_state(StateRecord& r) const {
   if (temperature_) temperature_->save_state(r, "temperature.");
   if (slip_) slip_->save_state(r, "slip.");
   if (order_) order_->save_state(r, "order.");
+  series_.save_state(r);
 }
 
 void ObserverSet::load_state(const StateRecord& r) {
@@ -209,6 +216,7 @@ void ObserverSet::load_state(const StateRecord& r) {
   if (temperature_) temperature_->load_state(r, "temperature.");
   if (slip_) slip_->load_state(r, "slip.");
   if (order_) order_->load_state(r, "order.");
+  series_.load_state(r);
 }
 
 }  // namespace vibrodem

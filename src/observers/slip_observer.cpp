@@ -58,6 +58,8 @@ void SlipObserver::sample(const Snapshot& s, int phase, std::int64_t cycle) {
     last_slipped_count_ = slipped;
     series_.push_back(static_cast<double>(slipped) / static_cast<double>(bulk_.size()));
     bulk_sum_ += static_cast<double>(bulk_.size());
+    slips_total_ += slipped;
+    disk_periods_ += static_cast<std::int64_t>(bulk_.size());
     pending_ = true;
     pending_step_ = s.step;
     pending_time_ = s.time;

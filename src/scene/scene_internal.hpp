@@ -15,6 +15,8 @@ namespace vibrodem::scene_detail {
 
 constexpr double kPi = 3.14159265358979323846;
 constexpr int kMaxCount = 10'000'000;
+// particles.jitter above this is no longer a small perturbation of a crystal [sqrt(g sigma)].
+constexpr double kMaxJitter = 1.0;
 constexpr double kMaxRandomFraction = 0.80;
 constexpr double kGeometryTolerance = 1e-9;
 

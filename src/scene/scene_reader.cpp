@@ -214,6 +214,7 @@ void read_particles(const Reader& r, Scene& scene) {
   r.read("particles.density", p.density);
   r.read_choice<InitKind>("particles.init", p.init, init_choices());
   r.read("particles.seed", p.seed);
+  r.read("particles.jitter", p.jitter);
   r.read("particles.pour_height", p.pour_height);
   r.read("particles.settle_speed", p.settle_speed);
   r.read("particles.tracers", p.tracers);

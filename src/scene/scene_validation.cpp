@@ -85,6 +85,10 @@ void check_particle_ranges(const Scene& s, const Checker& c) {
   c.positive("particles.diameter", p.diameter);
   c.positive("particles.density", p.density);
   c.non_negative("particles.pour_height", p.pour_height);
+  c.non_negative("particles.jitter", p.jitter);
+  c.require(p.jitter <= kMaxJitter, "particles.jitter", p.jitter,
+            "must be <= " + value_text(kMaxJitter) +
+                " [sqrt(g sigma)]: a perturbation to make crystal runs independent, not a temperature");
   c.positive("particles.settle_speed", p.settle_speed);
   c.non_negative("particles.wall_gap", p.wall_gap);
   c.require(p.wall_gap == 0 || 2 * p.wall_gap <= s.box.width - p.diameter, "particles.wall_gap", p.wall_gap,

@@ -28,6 +28,7 @@ temperature = true
 slip = true
 order = true
 phases_per_period = 8
+surface_depth = 3              # a bulk in this 10-layer bed, so the slips are resumed too
 [checkpoint]
 file = "run.ckpt.h5"
 every_periods = 0.5
@@ -38,7 +39,7 @@ import json, sys
 import h5py, numpy as np
 sa, sb, fa, fb = sys.argv[1:5]
 a, b = json.load(open(sa)), json.load(open(sb))
-for k in ["steps", "simulated_time", "kinetic_energy", "neighbor_rebuilds", "frames", "observables"]:
+for k in ["steps", "simulated_time", "kinetic_energy", "neighbor_rebuilds", "frames", "observables", "series"]:
     if a[k] != b[k]:
         sys.exit(f"summary field {k} differs: {a[k]!r} vs {b[k]!r}")
 def datasets(path):
@@ -105,6 +106,18 @@ assert p1["segment_steps"] == p1["steps"] and close(p1["total_ns_per_particle_st
 PY
 "$py" "$work/compare.py" "$work/straight/summary.json" summary.json "$work/straight/run.h5" run.h5 \
   || fail "resumed run differs from the uninterrupted one"
+# What the series comparison compared: one entry per measured period, the slip totals beside it.
+"$py" - summary.json <<'PY' || fail "per-period series of the resumed run"
+import json, sys
+j = json.load(open(sys.argv[1]))
+s, o = j["series"], j["observables"]
+n = len(s["period"])
+assert n >= 3 and s["period"] == list(range(1, n + 1)), s["period"]
+assert all(len(s[k]) == n for k in ["time", "p_s", "s_c", "T_g_star", "hexagonal_fraction"]), s
+assert all(v is not None for k in ["s_c", "T_g_star", "hexagonal_fraction"] for v in s[k][:3]), s
+assert all(v is not None for v in s["p_s"][:2]), s["p_s"]
+assert isinstance(o["slips_total"], int) and o["disk_periods"] > 0, o
+PY
 
 # Resuming into a new file: it starts at the resume step and ends like the straight run.
 "$bin" resume run.ckpt.h5 --periods 3 --output fresh.h5 --checkpoint other.ckpt.h5 --quiet \

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include "vibrodem/io/checkpoint.hpp"
 #include "vibrodem/io/h5md_writer.hpp"
@@ -50,6 +51,7 @@ temperature = true
 slip = true
 order = true
 phases_per_period = 6
+surface_depth = 3
 )";
 }
 
@@ -154,6 +156,19 @@ TEST_P(Resume, IsBitwiseTheUninterruptedRun) {
   straight_obs.save_state(ra);
   obs.save_state(rb);
   EXPECT_TRUE(ra.identical(rb)) << "observer accumulators differ";
+  // The summary's per-period series, written by both: the same text, and something to compare
+  // (every period measured, slips seen, the totals in the observables).
+  nlohmann::ordered_json ja, jb;
+  straight_obs.summary(ja);
+  obs.summary(jb);
+  EXPECT_EQ(ja["series"].dump(), jb["series"].dump());
+  EXPECT_EQ(ja["observables"].dump(), jb["observables"].dump());
+  const auto& series = ja["series"];
+  ASSERT_GE(series["period"].size(), 3u);
+  EXPECT_EQ(series["p_s"].size(), series["period"].size());
+  EXPECT_TRUE(series["s_c"][1].is_number() && series["T_g_star"][1].is_number() &&
+              series["hexagonal_fraction"][1].is_number() && series["p_s"][1].is_number());
+  EXPECT_GT(ja["observables"]["disk_periods"].get<std::int64_t>(), 0);
   std::error_code ec;
   fs::remove_all(file.parent_path(), ec);
 }

@@ -123,7 +123,7 @@ std::string fingerprint(const Scene& s) {
   c(s.wall);
   const auto& p = s.particles;
   o << p.count << ' ' << p.diameter << ' ' << p.density << ' ' << static_cast<int>(p.init) << ' ' << p.seed << ' '
-    << p.pour_height << ' ' << p.settle_speed << ' ' << p.tracers << ' ';
+    << p.pour_height << ' ' << p.settle_speed << ' ' << p.tracers << ' ' << p.jitter << ' ';
   const Derived d = derive(s);
   o << d.duration << ' ' << d.dt << ' ' << s.time.steps_per_contact << ' ' << s.time.dt << ' '
     << static_cast<int>(s.time.integrator) << ' ' << s.neighbor.skin << ' ' << s.neighbor.resort_every << ' '

@@ -16,7 +16,8 @@ namespace vibrodem {
 
 // Format version written to the root attribute vibrodem_checkpoint_version. Raise it when
 // the layout changes; read_checkpoint refuses any other version.
-constexpr std::int64_t kCheckpointVersion = 1;
+// 2: the observers keep the per-period series (series.*) and the slip totals.
+constexpr std::int64_t kCheckpointVersion = 2;
 
 // Rows of one observable series of the H5MD file when the checkpoint was taken.
 struct SeriesRows {

@@ -8,6 +8,7 @@
 
 #include "vibrodem/observers/local_order.hpp"
 #include "vibrodem/observers/observable_rows.hpp"
+#include "vibrodem/observers/period_series.hpp"
 #include "vibrodem/observers/phase_schedule.hpp"
 #include "vibrodem/observers/slip_observer.hpp"
 #include "vibrodem/observers/temperature_observer.hpp"
@@ -55,9 +56,11 @@ class ObserverSet {
   // summary scalars (nothing when !active()).
   ObservableRows finish_rows();
   // j["observables"] = { s_c, s_b, convecting, bouncing, T_g_star, p_s, p_s_stderr,
-  // slip_periods, hexagonal_fraction, ... }; values of measurements that are off or
-  // have no sample yet are null.
+  // slip_periods, slips_total, disk_periods, hexagonal_fraction, ... }; values of
+  // measurements that are off or have no sample yet are null. And j["series"], one entry
+  // per measured period (PeriodSeries; empty arrays when nothing is measured).
   void summary(nlohmann::ordered_json& j) const;
+  const PeriodSeries& series() const noexcept { return series_; }
 
   std::int64_t samples() const noexcept { return samples_; }
   const TracerObserver* tracers() const noexcept { return tracers_ ? &*tracers_ : nullptr; }
@@ -81,6 +84,7 @@ class ObserverSet {
   std::optional<TemperatureObserver> temperature_;
   std::optional<SlipObserver> slip_;
   std::optional<OrderObserver> order_;
+  PeriodSeries series_;
 };
 
 }  // namespace vibrodem

@@ -39,6 +39,10 @@ class SlipObserver {
   double p_s() const noexcept;         // mean over periods
   double p_s_stderr() const noexcept;  // sample standard deviation / sqrt(periods); 0 below 2 periods
   double mean_bulk() const noexcept;   // mean |B| over the counted periods
+  // Summed over the counted periods: slipped bulk disks and bulk disks (the pooled
+  // p_s = slips_total / disk_periods).
+  std::int64_t slips_total() const noexcept { return slips_total_; }
+  std::int64_t disk_periods() const noexcept { return disk_periods_; }
   const std::vector<double>& series() const noexcept { return series_; }
   // Of the last completed period: the bulk at its start, and which disks (by id) slipped.
   std::int64_t last_bulk() const noexcept { return last_bulk_; }
@@ -64,6 +68,7 @@ class SlipObserver {
   std::vector<std::uint8_t> slipped_;
   std::vector<double> series_;
   double bulk_sum_ = 0.0;
+  std::int64_t slips_total_ = 0, disk_periods_ = 0;
   std::int64_t last_bulk_ = 0, last_slipped_count_ = 0;
   bool pending_ = false;
   std::int64_t pending_step_ = 0;

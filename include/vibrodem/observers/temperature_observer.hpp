@@ -29,6 +29,8 @@ class TemperatureObserver {
   double reference_gravity() const noexcept { return g_; }
   double t_g() const noexcept { return count_ > 0 ? sum_ / static_cast<double>(count_) : 0.0; }
   double t_g_star() const noexcept { return t_g() / scale_; }
+  // T / (m g sigma) of the last sample (0 before the first).
+  double last_t_g_star() const noexcept { return pending_value_; }
   // T_g of one snapshot.
   static double instantaneous(const Snapshot& s) noexcept;
   // Checkpoint: every accumulator under keys prefix + "..." (src/observers/observer_state.cpp).

@@ -34,6 +34,8 @@ class TracerObserver {
   bool has_convection() const noexcept { return variance_count_ > 0 && !tracers_.empty(); }
   bool has_bouncing() const noexcept { return complete_cycles_ > 0 && !tracers_.empty(); }
   double s_c() const noexcept;
+  // s_j^2 of the last phase-0 sample (0 before the first).
+  double last_variance() const noexcept { return pending_variance_value_; }
   double s_b() const noexcept;
   double sigma() const noexcept { return sigma_; }
   bool convecting() const noexcept { return has_convection() && s_c() > sigma_; }
