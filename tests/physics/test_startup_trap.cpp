@@ -21,7 +21,9 @@ double peak_centre_of_mass_speed(const std::vector<std::string>& overrides) {
   const Scene s = parse_scene(
       "[drive]\ngamma = 2.0\nphase = -1.5707963267948966\nmove_side_walls = false\nramp_periods = "
       "0\n"
-      "[particles]\ncount = 400\n[time]\nduration = 3.0\n",
+      // The unperturbed crystal of the LAMMPS comparison: with the default jitter (1e-3) the
+      // gap crystal's start peaks at 3.6 instead of 2.3, the start-up amplifying any difference.
+      "[particles]\ncount = 400\njitter = 0\n[time]\nduration = 3.0\n",
       "trap.toml", overrides);
   Simulation sim(s, make_initial_disks(s, 1), 1);
   double peak = 0.0;

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <string>
 #include <vector>
@@ -114,7 +115,10 @@ TEST(CrystalJitter, SeedsGiveDifferentTrajectoriesAndTheSameSeedTheSameBits) {
     d_seed = std::max(d_seed, std::fabs(a1[k] - b1[k]));
     d_plain = std::max(d_plain, std::fabs(a1[k] - plain[k]));
   }
-  // Measured: 1.1e-4 and 1.1e-4 sigma; an unseeded or ignored jitter gives 0.
+  std::printf("  largest coordinate difference after %lld steps: seeds 1/2 %.3g, seed 1/no jitter %.3g\n",
+              static_cast<long long>(steps), d_seed, d_plain);
+  // Measured: 0.77 and 0.65 sigma (the plate starts at full speed, a jolt that amplifies any
+  // difference); an unseeded or ignored jitter gives exactly 0.
   EXPECT_GT(d_seed, 1e-7);
   EXPECT_GT(d_plain, 1e-7);
 }
