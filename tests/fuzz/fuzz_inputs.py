@@ -62,6 +62,7 @@ diameter = 1.0
 density = 1.2732395447351628
 init = "crystal-a"
 seed = 1
+jitter = 1e-3
 pour_height = 0.0
 settle_speed = 1e-3
 tracers = -1
@@ -158,6 +159,7 @@ CLASSES = [("measure.transient_periods", ["1e300", "1e18", "1e12", "9e15"]),
            ("safety.max_energy_growth", ["1", "1e300"])]
 KEYS = [k for k, _ in CLASSES] + ["drive.phase", "drive.ramp_periods", "contact.k_t", "contact.gamma_n",
                                   "contact.gamma_t", "contact.mu", "wall.gamma_n", "wall.mu", "particles.seed",
+                                  "particles.jitter",
                                   "particles.tracers", "particles.settle_speed", "neighbor.resort_every",
                                   "output.compression", "output.phases", "measure.surface_depth",
                                   "measure.slip_threshold", "measure.slip_min_neighbors",
