@@ -110,6 +110,7 @@ struct Scene {
     double every_periods = 0.0;
     std::vector<int> phases;
     int compression = 0;          // deflate level 0-9 of the trajectory's datasets
+    bool xdmf = true;             // FILE.xdmf beside FILE.h5 for ParaView (docs/visualise.md)
   } output;
 
   // Checkpoints for restart (vibrodem resume; docs/long_runs.md).

@@ -10,6 +10,7 @@
 #include "h5md_observables.hpp"
 #include "h5md_parameters.hpp"
 #include "hdf5_support.hpp"
+#include "vibrodem/io/xdmf.hpp"
 
 namespace vibrodem {
 
@@ -31,11 +32,13 @@ struct H5mdWriter::Impl : hdf5::SeriesFile {
 
   std::vector<double> buf2;  // one frame of 2-vectors, interleaved
   std::vector<std::int32_t> ids;
+  std::unique_ptr<XdmfSidecar> sidecar;  // FILE.xdmf (output.xdmf), rewritten after every frame
 
   Impl(const std::string& file_path, std::size_t disks);
   void open_file(bool create);
   void create_particles();
   void reopen_particles(std::int64_t keep_frames);
+  std::vector<FrameHeader> read_headers(hsize_t rows) const;
   void write_static(const Snapshot& s);
   void check_column(std::size_t size, const char* column, const Snapshot& s) const;
   void write_frame(const Snapshot& s);
@@ -102,10 +105,46 @@ void H5mdWriter::Impl::reopen_particles(std::int64_t keep_frames) {
   if (position.row_dims.size() != 2 || position.row_dims[0] != n)
     throw std::runtime_error(path + ": cannot continue this file: it does not hold " +
                              std::to_string(n) + " disks");
+  const auto keep = static_cast<hsize_t>(keep_frames);
   for (Series* s : {&edges, &offset, &position, &velocity, &angular_velocity, &id})
-    truncate(*s, static_cast<hsize_t>(keep_frames));
+    if (s->count < keep) truncate(*s, keep);  // throws: the file holds fewer frames
+  // The sidecar is cut back first: it never names a frame the file does not hold.
+  if (sidecar) {
+    sidecar->assign(read_headers(keep));
+    sidecar->write();
+  }
+  for (Series* s : {&edges, &offset, &position, &velocity, &angular_velocity, &id}) truncate(*s, keep);
   frames = keep_frames;
   static_written = check(H5Lexists(all, "species", H5P_DEFAULT), "cannot look up species") > 0;
+}
+
+// Step, time and box of the first `rows` frames (for the sidecar of a continued file).
+std::vector<FrameHeader> H5mdWriter::Impl::read_headers(hsize_t rows) const {
+  std::vector<FrameHeader> out(rows);
+  if (rows == 0) return out;
+  std::vector<std::int64_t> step(rows);
+  std::vector<double> time(rows), off(2 * rows), edg(2 * rows);
+  const auto read = [&](const Hid& ds, hid_t mem_type, hsize_t width, void* data, const std::string& what) {
+    Hid space(check(H5Dget_space(ds.get()), what + ": dataspace"), H5Sclose);
+    const hsize_t start[2] = {0, 0}, count[2] = {rows, width};
+    const int rank = width == 0 ? 1 : 2;
+    check(H5Sselect_hyperslab(space.get(), H5S_SELECT_SET, start, nullptr, count, nullptr), what + ": selection");
+    Hid mem(check(H5Screate_simple(rank, count, nullptr), what + ": dataspace"), H5Sclose);
+    check(H5Dread(ds.get(), mem_type, mem.get(), space.get(), H5P_DEFAULT, data), "cannot read " + what);
+  };
+  read(position.step, H5T_NATIVE_INT64, 0, step.data(), "dataset /particles/all/position/step");
+  read(position.time, H5T_NATIVE_DOUBLE, 0, time.data(), "dataset /particles/all/position/time");
+  read(offset.value, H5T_NATIVE_DOUBLE, 2, off.data(), "dataset /particles/all/box/offset/value");
+  read(edges.value, H5T_NATIVE_DOUBLE, 2, edg.data(), "dataset /particles/all/box/edges/value");
+  for (hsize_t k = 0; k < rows; ++k) {
+    out[k].step = step[k];
+    out[k].time = time[k];
+    out[k].box_offset[0] = off[2 * k];
+    out[k].box_offset[1] = off[2 * k + 1];
+    out[k].box_edges[0] = edg[2 * k];
+    out[k].box_edges[1] = edg[2 * k + 1];
+  }
+  return out;
 }
 
 // species, radius, mass and tracer: time-independent, taken from the first frame.
@@ -168,6 +207,18 @@ void H5mdWriter::Impl::write_frame(const Snapshot& s) {
   append(id, &step, &time, ids.data(), 1);
   ++frames;
   flush();
+  // After the flush: the sidecar names only frames the file holds.
+  if (sidecar) {
+    FrameHeader h;
+    h.step = step;
+    h.time = time;
+    h.box_offset[0] = box_offset[0];
+    h.box_offset[1] = box_offset[1];
+    h.box_edges[0] = box_edges[0];
+    h.box_edges[1] = box_edges[1];
+    sidecar->add(h);
+    sidecar->write();
+  }
 }
 
 void H5mdWriter::Impl::flush() {
@@ -199,12 +250,14 @@ H5mdWriter::H5mdWriter(const std::string& path, const Scene& scene, std::size_t 
     throw std::runtime_error(path + ": compression level " +
                              std::to_string(opt.compression_level) + " not in 0..9");
   }
+  if (scene.output.xdmf) w.sidecar = std::make_unique<XdmfSidecar>(path, n);
   w.open_file(true);
   try {
     hdf5::write_h5md_parameters(w, scene, n, opt.author);
     w.create_particles();
     w.observables.create(w);
     w.check(H5Fflush(w.file.get(), H5F_SCOPE_LOCAL), "cannot flush the file");
+    if (w.sidecar) w.sidecar->write();
   } catch (...) {
     w.close();
     throw;
@@ -217,6 +270,7 @@ H5mdWriter::H5mdWriter(const std::string& path, Append, const Scene& scene, std:
   ErrorSilencer silence;
   impl_ = std::make_unique<Impl>(path, n);
   Impl& w = *impl_;
+  if (scene.output.xdmf) w.sidecar = std::make_unique<XdmfSidecar>(path, n);
   w.open_file(false);
   try {
     hdf5::check_h5md_parameters(w, scene);

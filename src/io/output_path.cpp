@@ -146,7 +146,7 @@ void check_output_path(const std::string& path, const std::string& role) {
   temporary_for(target);
 }
 
-void write_text_atomically(const std::string& path, const std::string& text) {
+void write_text_atomically(const std::string& path, const std::string& text, bool sync) {
   const std::string target = replace_target(path);
   const std::string tmp = temporary_for(target);
   const int fd = open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_NOFOLLOW | O_CLOEXEC, 0644);
@@ -159,7 +159,7 @@ void write_text_atomically(const std::string& path, const std::string& text) {
     if (n <= 0) err = n < 0 ? errno : EIO;
     else rest.remove_prefix(static_cast<std::size_t>(n));
   }
-  if (err == 0 && fsync(fd) != 0) err = errno;
+  if (err == 0 && sync && fsync(fd) != 0) err = errno;
   if (close(fd) != 0 && err == 0) err = errno;
   if (err == 0 && rename(tmp.c_str(), target.c_str()) != 0) err = errno;
   if (err != 0) {

@@ -72,6 +72,7 @@ constexpr KeyInfo kKeys[] = {
     {"output.every_periods", KeyKind::kLeaf, "a frame every this many periods (long runs; 0 = off)"},
     {"output.phases", KeyKind::kLeaf, "with every_periods: frames at these phase indices of measure.phases_per_period"},
     {"output.compression", KeyKind::kLeaf, "deflate level 0-9 of the trajectory's datasets"},
+    {"output.xdmf", KeyKind::kLeaf, "true: an XDMF sidecar FILE.xdmf beside the trajectory, for ParaView"},
     {"checkpoint", KeyKind::kTable, "restart files (vibrodem resume)"},
     {"checkpoint.file", KeyKind::kLeaf, "path (\"\" = no checkpoints)"},
     {"checkpoint.every_periods", KeyKind::kLeaf, "also one every this many periods (0 = at the end and on a signal)"},

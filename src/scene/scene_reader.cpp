@@ -267,6 +267,7 @@ void read_run_settings(const Reader& r, Scene& scene) {
   r.read("output.every_periods", scene.output.every_periods);
   r.read("output.phases", scene.output.phases);
   r.read("output.compression", scene.output.compression);
+  r.read("output.xdmf", scene.output.xdmf);
   r.read("checkpoint.file", scene.checkpoint.file);
   r.read("checkpoint.every_periods", scene.checkpoint.every_periods);
 

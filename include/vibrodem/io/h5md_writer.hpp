@@ -39,6 +39,10 @@ struct H5mdOptions {
 // step is int64 and time double in every time-dependent element; all of them are chunked
 // and unlimited along the first axis.
 //
+// With scene.output.xdmf (the default) an XDMF sidecar FILE.xdmf (io/xdmf.hpp) is written
+// beside FILE.h5 when the file is created and rewritten atomically after every frame's flush,
+// and cut back with the file when a run is continued, so it names only frames the file holds.
+//
 // Every method throws std::runtime_error naming the file and the object when HDF5 fails.
 // write_frame ends with H5Fflush, so a run killed between frames leaves a readable file
 // holding every frame written so far. Observable samples are buffered in memory and

@@ -38,9 +38,10 @@ std::string replace_target(const std::string& path);
 // (OutputPathError) when something that is not a regular file already has that name.
 std::string temporary_for(const std::string& target);
 
-// Writes `text` to `path` atomically (temporary file, fsync, rename over the regular target).
-// Throws WriteError "PATH: cannot write ...: CAUSE"; the old file, if any, stays as it was.
-void write_text_atomically(const std::string& path, const std::string& text);
+// Writes `text` to `path` atomically (temporary file, fsync unless !sync, rename over the
+// regular target). Throws WriteError "PATH: cannot write ...: CAUSE"; the old file, if any,
+// stays as it was. Without the fsync a killed process still leaves the old or the new file.
+void write_text_atomically(const std::string& path, const std::string& text, bool sync = true);
 
 // The cause of a failed HDF5 write from its error-stack text ("errno = 28, ..."), as
 // strerror gives it ("No space left on device"), or "" when the text names no errno.
