@@ -15,7 +15,7 @@ class ExportCommands {
 
  private:
   CLI::App* export_ = nullptr;
-  std::string input_, format_, output_;
+  std::string input_, format_, output_, frames_;
   std::vector<std::string> sets_;
   int threads_ = 1;
   long long dump_every_ = 0;
