@@ -25,6 +25,16 @@ foreach(script ${cli_tests})
   set_tests_properties(cli.${name} PROPERTIES LABELS "cli" TIMEOUT 600 SKIP_RETURN_CODE 77)
 endforeach()
 
+# ParaView reading the XDMF sidecar (docs/visualise.md): only where pvpython (or pvbatch) is
+# installed; ParaView is optional and CI does not install it.
+find_program(VIBRODEM_PVPYTHON NAMES pvpython pvbatch)
+if(VIBRODEM_PVPYTHON)
+  add_test(NAME cli.test_xdmf_paraview
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/paraview/test_xdmf_paraview.sh $<TARGET_FILE:vibrodem>
+                   ${PROJECT_SOURCE_DIR} ${VIBRODEM_PVPYTHON})
+  set_tests_properties(cli.test_xdmf_paraview PROPERTIES LABELS "cli;paraview" TIMEOUT 600)
+endif()
+
 # Fuzz test of the input handling (issue 13): seeded mutated scenes and corrupted checkpoints
 # against the binary; fails on a signal, sanitizer report, hang, exit code outside {0, 2, 3}
 # or a nonsense success. CI runs it in the sanitizer build (.ci/run); VIBRODEM_FUZZ_CASES

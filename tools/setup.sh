@@ -3,7 +3,7 @@
 set -euo pipefail
 packages=(cmake ninja-build g++ pkg-config libeigen3-dev libhdf5-dev hdf5-tools
   libtomlplusplus-dev libcli11-dev nlohmann-json3-dev libgtest-dev libbenchmark-dev
-  python3-numpy python3-scipy python3-h5py python3-matplotlib valgrind
+  python3-numpy python3-scipy python3-h5py python3-matplotlib python3-meshio python3-ase valgrind
   libopenmpi-dev openmpi-bin)
 missing=()
 for p in "${packages[@]}"; do
