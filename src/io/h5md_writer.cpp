@@ -3,6 +3,7 @@
 #include "vibrodem/io/h5md_writer.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <stdexcept>
 #include <utility>
 
@@ -32,7 +33,9 @@ struct H5mdWriter::Impl : hdf5::SeriesFile {
 
   std::vector<double> buf2;  // one frame of 2-vectors, interleaved
   std::vector<std::int32_t> ids;
-  std::unique_ptr<XdmfSidecar> sidecar;  // FILE.xdmf (output.xdmf), rewritten after every frame
+  std::unique_ptr<XdmfSidecar> sidecar;  // FILE.xdmf (output.xdmf)
+  std::size_t sidecar_frames = 0;         // frames named by the sidecar on disk
+  std::chrono::steady_clock::time_point next_sidecar{};
 
   Impl(const std::string& file_path, std::size_t disks);
   void open_file(bool create);
@@ -43,6 +46,7 @@ struct H5mdWriter::Impl : hdf5::SeriesFile {
   void check_column(std::size_t size, const char* column, const Snapshot& s) const;
   void write_frame(const Snapshot& s);
   void flush();
+  void write_sidecar(bool now);
   void close() noexcept;
 };
 
@@ -111,7 +115,7 @@ void H5mdWriter::Impl::reopen_particles(std::int64_t keep_frames) {
   // The sidecar is cut back first: it never names a frame the file does not hold.
   if (sidecar) {
     sidecar->assign(read_headers(keep));
-    sidecar->write();
+    write_sidecar(true);
   }
   for (Series* s : {&edges, &offset, &position, &velocity, &angular_velocity, &id}) truncate(*s, keep);
   frames = keep_frames;
@@ -217,8 +221,24 @@ void H5mdWriter::Impl::write_frame(const Snapshot& s) {
     h.box_edges[0] = box_edges[0];
     h.box_edges[1] = box_edges[1];
     sidecar->add(h);
-    sidecar->write();
+    write_sidecar(false);
   }
+}
+
+// The sidecar is rewritten whole (tmp + rename), so rewriting it after every frame would cost
+// O(frames^2): after a frame it is rewritten only once 50 times its last rewrite's duration
+// has passed (at most 2 % of the run; a small file is rewritten after every frame), and always
+// when the file is flushed (checkpoints), continued and closed. It never names a frame the
+// file does not hold; after a SIGKILL it may name fewer (`vibrodem export FILE.h5 --format
+// xdmf` or the resume brings it up to date).
+void H5mdWriter::Impl::write_sidecar(bool now) {
+  if (!sidecar) return;
+  const auto start = std::chrono::steady_clock::now();
+  if (!now && start < next_sidecar) return;
+  sidecar->write();
+  const auto end = std::chrono::steady_clock::now();
+  next_sidecar = end + 50 * (end - start);
+  sidecar_frames = sidecar->frames();
 }
 
 void H5mdWriter::Impl::flush() {
@@ -257,7 +277,7 @@ H5mdWriter::H5mdWriter(const std::string& path, const Scene& scene, std::size_t 
     w.create_particles();
     w.observables.create(w);
     w.check(H5Fflush(w.file.get(), H5F_SCOPE_LOCAL), "cannot flush the file");
-    if (w.sidecar) w.sidecar->write();
+    w.write_sidecar(true);
   } catch (...) {
     w.close();
     throw;
@@ -289,6 +309,10 @@ H5mdWriter::~H5mdWriter() {
     impl_->observables.write_pending(*impl_);
   } catch (...) {
     // A destructor must not throw; what could not be written is lost.
+  }
+  try {
+    if (impl_->sidecar && impl_->sidecar->frames() != impl_->sidecar_frames) impl_->write_sidecar(true);
+  } catch (...) {
   }
   impl_->close();
 }
@@ -324,6 +348,7 @@ void H5mdWriter::write_observables(const ObservableRows& rows) {
 void H5mdWriter::flush() {
   ErrorSilencer silence;
   impl_->flush();
+  if (impl_->sidecar && impl_->sidecar->frames() != impl_->sidecar_frames) impl_->write_sidecar(true);
 }
 
 std::int64_t H5mdWriter::frames_written() const { return impl_->frames; }

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The XDMF sidecar (docs/visualise.md): FILE.xdmf beside FILE.h5, read with meshio
 # (xdmf_meshio_check.py: every frame N points at the H5MD positions, radius, velocity, spin, id,
-# tracer) after a plain run, after a run killed with SIGKILL between frames, and after its
+# tracer) after a plain run, after a run killed with SIGKILL between frames (the frames it names
+# match; it may name fewer than the file holds, never more), and after its
 # resume (the H5MD file cut back to the checkpoint and continued: the sidecar must follow);
 # output.xdmf = false writes none; `export --format xdmf` rebuilds the same text.
 #   bash test_xdmf.sh VIBRODEM_BINARY SOURCE_DIR
@@ -61,7 +62,9 @@ sleep 0.2  # a few frames past the checkpoint
 kill -KILL $pid
 wait $pid 2>/dev/null
 [[ $seen -ge 3 ]] || fail "the run ended before three checkpoints were seen"
-"$py" "$check" run.xdmf run.h5 || fail "the killed run's sidecar does not match its file"
+# The sidecar may lag the file by the frames since its last rewrite (throttled, see
+# src/io/h5md_writer.cpp), never lead it.
+"$py" "$check" run.xdmf run.h5 --prefix || fail "the killed run's sidecar does not match its file"
 killed_frames=$("$py" -c "import h5py; print(len(h5py.File('run.h5')['particles/all/position/value']))")
 "$bin" resume run.ckpt.h5 --quiet || fail "resume failed"
 "$py" "$check" run.xdmf run.h5 || fail "the resumed run's sidecar does not match its file"

@@ -7,7 +7,9 @@ meshio 5 reads HDF DataItems whole and has no HyperSlab item; its time-series re
 the points of the first grid only. The subclass below adds the HyperSlab (the selection applied to
 the dataset meshio reads) and the test reads each grid's Geometry through the same reader.
 
-Usage: xdmf_meshio_check.py FILE.xdmf FILE.h5
+Usage: xdmf_meshio_check.py FILE.xdmf FILE.h5 [--prefix]
+--prefix: the sidecar may name fewer frames than the file holds (a run killed between two
+rewrites of its sidecar), but at least one; those it names must match.
 """
 import sys
 import xml.etree.ElementTree as ET
@@ -29,7 +31,7 @@ class Reader(TimeSeriesReader):
         return super()._read_data_item(item)
 
 
-def main(xdmf, h5):
+def main(xdmf, h5, prefix=False):
     ET.parse(xdmf)  # well-formed
     with h5py.File(h5, "r") as f:
         p = "particles/all/"
@@ -39,6 +41,9 @@ def main(xdmf, h5):
         radius, tracer = f[p + "radius"][()], f[p + "tracer"][()]
     frames, n = pos.shape[:2]
     with Reader(xdmf) as r:
+        if prefix:
+            assert 1 <= r.num_steps <= frames, f"{xdmf}: {r.num_steps} grids, {h5} holds {frames} frames"
+            frames = r.num_steps
         assert r.num_steps == frames, f"{xdmf}: {r.num_steps} grids, {h5} holds {frames} frames"
         points, cells = r.read_points_cells()
         assert points.shape == (n, 2) and np.array_equal(points, pos[0]), "points of the first grid"
@@ -54,8 +59,9 @@ def main(xdmf, h5):
             assert np.array_equal(point_data["spin"], spin[k]), f"spin of frame {k}"
             assert np.array_equal(point_data["id"], ids[k]), f"id of frame {k}"
             assert np.array_equal(point_data["tracer"], tracer), f"tracer of frame {k}"
-    print(f"meshio {meshio.__version__}: {xdmf}: {frames} frames of {n} disks equal to {h5}")
+    print(f"meshio {meshio.__version__}: {xdmf}: {frames} frames of {n} disks equal to {h5}"
+          + (f" ({pos.shape[0]} in the file)" if prefix else ""))
 
 
 if __name__ == "__main__":
-    main(*sys.argv[1:3])
+    main(sys.argv[1], sys.argv[2], "--prefix" in sys.argv[3:])

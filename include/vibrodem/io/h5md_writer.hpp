@@ -40,8 +40,9 @@ struct H5mdOptions {
 // and unlimited along the first axis.
 //
 // With scene.output.xdmf (the default) an XDMF sidecar FILE.xdmf (io/xdmf.hpp) is written
-// beside FILE.h5 when the file is created and rewritten atomically after every frame's flush,
-// and cut back with the file when a run is continued, so it names only frames the file holds.
+// beside FILE.h5 when the file is created, rewritten atomically after frames (after their
+// flush; throttled to at most 2 % of the time, see write_sidecar), at every flush() and on
+// close, and cut back with the file when a run is continued: it names only frames the file holds.
 //
 // Every method throws std::runtime_error naming the file and the object when HDF5 fails.
 // write_frame ends with H5Fflush, so a run killed between frames leaves a readable file
