@@ -11,6 +11,7 @@
 #include "h5md_observables.hpp"
 #include "h5md_parameters.hpp"
 #include "hdf5_support.hpp"
+#include "vibrodem/io/output_path.hpp"
 #include "vibrodem/io/xdmf.hpp"
 
 namespace vibrodem {
@@ -270,7 +271,11 @@ H5mdWriter::H5mdWriter(const std::string& path, const Scene& scene, std::size_t 
     throw std::runtime_error(path + ": compression level " +
                              std::to_string(opt.compression_level) + " not in 0..9");
   }
-  if (scene.output.xdmf) w.sidecar = std::make_unique<XdmfSidecar>(path, n);
+  if (scene.output.xdmf) {
+    w.sidecar = std::make_unique<XdmfSidecar>(path, n);
+    // Refused (io::OutputPathError) before the trajectory is touched, like the other outputs.
+    io::check_output_path(w.sidecar->path(), "the XDMF sidecar of " + path + " (output.xdmf = false: none)");
+  }
   w.open_file(true);
   try {
     hdf5::write_h5md_parameters(w, scene, n, opt.author);
@@ -290,7 +295,11 @@ H5mdWriter::H5mdWriter(const std::string& path, Append, const Scene& scene, std:
   ErrorSilencer silence;
   impl_ = std::make_unique<Impl>(path, n);
   Impl& w = *impl_;
-  if (scene.output.xdmf) w.sidecar = std::make_unique<XdmfSidecar>(path, n);
+  if (scene.output.xdmf) {
+    w.sidecar = std::make_unique<XdmfSidecar>(path, n);
+    // Refused (io::OutputPathError) before the trajectory is touched, like the other outputs.
+    io::check_output_path(w.sidecar->path(), "the XDMF sidecar of " + path + " (output.xdmf = false: none)");
+  }
   w.open_file(false);
   try {
     hdf5::check_h5md_parameters(w, scene);

@@ -60,13 +60,20 @@ long=(--set time.periods=1 --set output.frames_per_period=400 --quiet)
 
 # 1. A run whose trajectory fills the disk; checkpoints and summary on another disk.
 mount_full 4m
-run 1 "full/t.h5: cannot write the H5MD file: No space left on device" -- \
+# Whichever fills the disk first, the trajectory or its XDMF sidecar (docs/visualise.md), is named.
+trajectory_full="full/t\.(h5: cannot write the H5MD file|xdmf: cannot write): No space left on device"
+run 1 "$trajectory_full" -- \
   "$bin" run "$scene" "${long[@]}" --output "$full/t.h5" --summary run.json \
   --set 'checkpoint.file="ck.h5"' --set checkpoint.every_periods=0.1
 frames=$(frames_of "$full/t.h5")
 [ "$frames" != unreadable ] && [ "$frames" -ge 2 ] || fail "the trajectory is not readable after the disk filled: $frames"
 grep -q '"completed": false' run.json || fail "a run stopped by a full disk is completed: $(cat run.json)"
 grep -q '"write_error": ".*No space left on device' run.json || fail "the summary lacks write_error"
+py=$(bash "$src/tools/vibrodem_python.sh" 2>/dev/null || true)
+if [ -n "$py" ] && "$py" -c "import meshio" 2>/dev/null; then
+  "$py" "$src/tests/cli/xdmf_meshio_check.py" "$full/t.xdmf" "$full/t.h5" --prefix > /dev/null \
+    || fail "the sidecar left on the full disk does not match the trajectory"
+fi
 ck_step=$(step_of ck.h5)
 [ "$ck_step" != unreadable ] && [ "$ck_step" -gt 0 ] || fail "no readable checkpoint after the disk filled: $ck_step"
 # 2. Resuming onto the still-full disk (the run's own trajectory): the same clear error, and
@@ -82,8 +89,14 @@ grep -q '"completed": true' rest.json || fail "resuming elsewhere after a full d
 # 3. The first frame does not fit (the issue's segfault): a clear error, no crash.
 mount_full 4m
 fill_leaving 100
-run 1 "full/t.h5: cannot write the H5MD file: No space left on device" -- \
+run 1 "$trajectory_full" -- \
   "$bin" run "$scene" "${long[@]}" --output "$full/t.h5"
+ls "$full"/*.tmp >/dev/null 2>&1 && fail "a temporary sidecar was left on the full disk"
+# ... and without a sidecar, the trajectory itself.
+mount_full 4m
+fill_leaving 100
+run 1 "full/t.h5: cannot write the H5MD file: No space left on device" -- \
+  "$bin" run "$scene" "${long[@]}" --set output.xdmf=false --output "$full/t.h5"
 
 # 4. Checkpoints fill the disk: the one written before stays intact; exit 1 says so.
 mount_full 4m

@@ -47,6 +47,13 @@ mkdir off && cp scene.toml off/
 (cd off && "$bin" run scene.toml --set output.xdmf=false --set time.periods=0.5 --quiet) || fail "run without xdmf"
 [[ ! -e off/run.xdmf ]] || fail "output.xdmf = false wrote a sidecar"
 
+# A folder where the sidecar goes: refused before the trajectory is created, exit 2.
+mkdir blocked && cp scene.toml blocked/ && mkdir blocked/run.xdmf
+(cd blocked && "$bin" run scene.toml --quiet 2> err.txt); rc=$?
+[[ $rc -eq 2 ]] || fail "a folder at run.xdmf: exit $rc, not 2"
+grep -q "XDMF sidecar .*run.xdmf is a folder" blocked/err.txt || fail "a folder at run.xdmf: $(cat blocked/err.txt)"
+[[ ! -e blocked/run.h5 ]] || fail "a folder at run.xdmf: the trajectory was created anyway"
+
 # Killed between frames (after a few checkpoints), then resumed.
 mkdir killed && cp scene.toml killed/ && cd killed
 "$bin" run scene.toml --quiet &
