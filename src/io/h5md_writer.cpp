@@ -3,6 +3,7 @@
 #include "vibrodem/io/h5md_writer.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <stdexcept>
 #include <utility>
 
@@ -10,6 +11,8 @@
 #include "h5md_observables.hpp"
 #include "h5md_parameters.hpp"
 #include "hdf5_support.hpp"
+#include "vibrodem/io/output_path.hpp"
+#include "vibrodem/io/xdmf.hpp"
 
 namespace vibrodem {
 
@@ -31,15 +34,20 @@ struct H5mdWriter::Impl : hdf5::SeriesFile {
 
   std::vector<double> buf2;  // one frame of 2-vectors, interleaved
   std::vector<std::int32_t> ids;
+  std::unique_ptr<XdmfSidecar> sidecar;  // FILE.xdmf (output.xdmf)
+  std::size_t sidecar_frames = 0;         // frames named by the sidecar on disk
+  std::chrono::steady_clock::time_point next_sidecar{};
 
   Impl(const std::string& file_path, std::size_t disks);
   void open_file(bool create);
   void create_particles();
   void reopen_particles(std::int64_t keep_frames);
+  std::vector<FrameHeader> read_headers(hsize_t rows) const;
   void write_static(const Snapshot& s);
   void check_column(std::size_t size, const char* column, const Snapshot& s) const;
   void write_frame(const Snapshot& s);
   void flush();
+  void write_sidecar(bool now);
   void close() noexcept;
 };
 
@@ -102,10 +110,46 @@ void H5mdWriter::Impl::reopen_particles(std::int64_t keep_frames) {
   if (position.row_dims.size() != 2 || position.row_dims[0] != n)
     throw std::runtime_error(path + ": cannot continue this file: it does not hold " +
                              std::to_string(n) + " disks");
+  const auto keep = static_cast<hsize_t>(keep_frames);
   for (Series* s : {&edges, &offset, &position, &velocity, &angular_velocity, &id})
-    truncate(*s, static_cast<hsize_t>(keep_frames));
+    if (s->count < keep) truncate(*s, keep);  // throws: the file holds fewer frames
+  // The sidecar is cut back first: it never names a frame the file does not hold.
+  if (sidecar) {
+    sidecar->assign(read_headers(keep));
+    write_sidecar(true);
+  }
+  for (Series* s : {&edges, &offset, &position, &velocity, &angular_velocity, &id}) truncate(*s, keep);
   frames = keep_frames;
   static_written = check(H5Lexists(all, "species", H5P_DEFAULT), "cannot look up species") > 0;
+}
+
+// Step, time and box of the first `rows` frames (for the sidecar of a continued file).
+std::vector<FrameHeader> H5mdWriter::Impl::read_headers(hsize_t rows) const {
+  std::vector<FrameHeader> out(rows);
+  if (rows == 0) return out;
+  std::vector<std::int64_t> step(rows);
+  std::vector<double> time(rows), off(2 * rows), edg(2 * rows);
+  const auto read = [&](const Hid& ds, hid_t mem_type, hsize_t width, void* data, const std::string& what) {
+    Hid space(check(H5Dget_space(ds.get()), what + ": dataspace"), H5Sclose);
+    const hsize_t start[2] = {0, 0}, count[2] = {rows, width};
+    const int rank = width == 0 ? 1 : 2;
+    check(H5Sselect_hyperslab(space.get(), H5S_SELECT_SET, start, nullptr, count, nullptr), what + ": selection");
+    Hid mem(check(H5Screate_simple(rank, count, nullptr), what + ": dataspace"), H5Sclose);
+    check(H5Dread(ds.get(), mem_type, mem.get(), space.get(), H5P_DEFAULT, data), "cannot read " + what);
+  };
+  read(position.step, H5T_NATIVE_INT64, 0, step.data(), "dataset /particles/all/position/step");
+  read(position.time, H5T_NATIVE_DOUBLE, 0, time.data(), "dataset /particles/all/position/time");
+  read(offset.value, H5T_NATIVE_DOUBLE, 2, off.data(), "dataset /particles/all/box/offset/value");
+  read(edges.value, H5T_NATIVE_DOUBLE, 2, edg.data(), "dataset /particles/all/box/edges/value");
+  for (hsize_t k = 0; k < rows; ++k) {
+    out[k].step = step[k];
+    out[k].time = time[k];
+    out[k].box_offset[0] = off[2 * k];
+    out[k].box_offset[1] = off[2 * k + 1];
+    out[k].box_edges[0] = edg[2 * k];
+    out[k].box_edges[1] = edg[2 * k + 1];
+  }
+  return out;
 }
 
 // species, radius, mass and tracer: time-independent, taken from the first frame.
@@ -168,6 +212,34 @@ void H5mdWriter::Impl::write_frame(const Snapshot& s) {
   append(id, &step, &time, ids.data(), 1);
   ++frames;
   flush();
+  // After the flush: the sidecar names only frames the file holds.
+  if (sidecar) {
+    FrameHeader h;
+    h.step = step;
+    h.time = time;
+    h.box_offset[0] = box_offset[0];
+    h.box_offset[1] = box_offset[1];
+    h.box_edges[0] = box_edges[0];
+    h.box_edges[1] = box_edges[1];
+    sidecar->add(h);
+    write_sidecar(false);
+  }
+}
+
+// The sidecar is rewritten whole (tmp + rename), so rewriting it after every frame would cost
+// O(frames^2): after a frame it is rewritten only once 50 times its last rewrite's duration
+// has passed (at most 2 % of the run; a small file is rewritten after every frame), and always
+// when the file is flushed (checkpoints), continued and closed. It never names a frame the
+// file does not hold; after a SIGKILL it may name fewer (`vibrodem export FILE.h5 --format
+// xdmf` or the resume brings it up to date).
+void H5mdWriter::Impl::write_sidecar(bool now) {
+  if (!sidecar) return;
+  const auto start = std::chrono::steady_clock::now();
+  if (!now && start < next_sidecar) return;
+  sidecar->write();
+  const auto end = std::chrono::steady_clock::now();
+  next_sidecar = end + 50 * (end - start);
+  sidecar_frames = sidecar->frames();
 }
 
 void H5mdWriter::Impl::flush() {
@@ -199,12 +271,18 @@ H5mdWriter::H5mdWriter(const std::string& path, const Scene& scene, std::size_t 
     throw std::runtime_error(path + ": compression level " +
                              std::to_string(opt.compression_level) + " not in 0..9");
   }
+  if (scene.output.xdmf) {
+    w.sidecar = std::make_unique<XdmfSidecar>(path, n);
+    // Refused (io::OutputPathError) before the trajectory is touched, like the other outputs.
+    io::check_output_path(w.sidecar->path(), "the XDMF sidecar of " + path + " (output.xdmf = false: none)");
+  }
   w.open_file(true);
   try {
     hdf5::write_h5md_parameters(w, scene, n, opt.author);
     w.create_particles();
     w.observables.create(w);
     w.check(H5Fflush(w.file.get(), H5F_SCOPE_LOCAL), "cannot flush the file");
+    w.write_sidecar(true);
   } catch (...) {
     w.close();
     throw;
@@ -217,6 +295,11 @@ H5mdWriter::H5mdWriter(const std::string& path, Append, const Scene& scene, std:
   ErrorSilencer silence;
   impl_ = std::make_unique<Impl>(path, n);
   Impl& w = *impl_;
+  if (scene.output.xdmf) {
+    w.sidecar = std::make_unique<XdmfSidecar>(path, n);
+    // Refused (io::OutputPathError) before the trajectory is touched, like the other outputs.
+    io::check_output_path(w.sidecar->path(), "the XDMF sidecar of " + path + " (output.xdmf = false: none)");
+  }
   w.open_file(false);
   try {
     hdf5::check_h5md_parameters(w, scene);
@@ -235,6 +318,10 @@ H5mdWriter::~H5mdWriter() {
     impl_->observables.write_pending(*impl_);
   } catch (...) {
     // A destructor must not throw; what could not be written is lost.
+  }
+  try {
+    if (impl_->sidecar && impl_->sidecar->frames() != impl_->sidecar_frames) impl_->write_sidecar(true);
+  } catch (...) {
   }
   impl_->close();
 }
@@ -270,6 +357,7 @@ void H5mdWriter::write_observables(const ObservableRows& rows) {
 void H5mdWriter::flush() {
   ErrorSilencer silence;
   impl_->flush();
+  if (impl_->sidecar && impl_->sidecar->frames() != impl_->sidecar_frames) impl_->write_sidecar(true);
 }
 
 std::int64_t H5mdWriter::frames_written() const { return impl_->frames; }
