@@ -27,8 +27,8 @@ struct ContactBatch {
   std::vector<double> px, pz, ta, tc, spring_new, overlap;
   // 1 where the contact has an event of contact.onset = "touch" in this step (it starts or
   // ends, or its Coulomb cone closes): stage 2 evaluates those once more with the event
-  // rules (src/engine/pair_pass.cpp).
-  std::vector<double> event;
+  // rules (src/engine/pair_pass.cpp). Bytes, so that eight contacts are read as one word.
+  std::vector<std::uint8_t> event;
   // The result columns as plain pointers: T = double to write them (stage 2), const double
   // to read them (stage 3).
   template <class T>
@@ -55,22 +55,25 @@ struct ContactBatch {
     for (auto* v : int_columns()) v->reserve(pairs + 2 * kLanes);
     for (auto* v : double_columns()) v->reserve(pairs + 2 * kLanes);
     touch.reserve(pairs + 2 * kLanes);
+    event.reserve(pairs + 2 * kLanes);
   }
   void resize(std::size_t pairs) {
     for (auto* v : int_columns()) v->resize(pairs + 2 * kLanes);
     for (auto* v : double_columns()) v->resize(pairs + 2 * kLanes);
     touch.resize(pairs + 2 * kLanes);
+    event.resize(pairs + 2 * kLanes);
   }
   std::size_t bytes() const noexcept {
-    return touch.capacity() + (pair.capacity() * 3 + near_wall.capacity()) * sizeof(std::int32_t) +
-           rx.capacity() * 17 * sizeof(double);
+    return touch.capacity() + event.capacity() +
+           (pair.capacity() * 3 + near_wall.capacity()) * sizeof(std::int32_t) +
+           rx.capacity() * 16 * sizeof(double);
   }
 
  private:
   std::array<std::vector<std::int32_t>*, 3> int_columns() { return {&pair, &first, &second}; }
-  std::array<std::vector<double>*, 17> double_columns() {
-    return {&rx,   &rz, &d,  &m_eff, &r_a, &r_c,        &spring,  &dvx,  &dvz,
-            &spin, &px, &pz, &ta,    &tc,  &spring_new, &overlap, &event};
+  std::array<std::vector<double>*, 16> double_columns() {
+    return {&rx,  &rz,   &d,  &m_eff, &r_a, &r_c, &spring,     &dvx,
+            &dvz, &spin, &px, &pz,    &ta,  &tc,  &spring_new, &overlap};
   }
 };
 

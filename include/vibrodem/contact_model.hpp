@@ -87,20 +87,23 @@ struct LinearSpringDashpot {
   // with selects rather than branches: whether a contact slides is not predictable,
   // and a mispredicted branch here costs more than the arithmetic (docs/profiling.md).
   // The onset rule of this model (a branch taken once per contact; a loop over contacts
-  // calls evaluate_with<kTouch> with the rule chosen outside it).
+  // calls evaluate_with<kTouch> with the rule chosen outside it). The touch law only where
+  // the contact has an event: elsewhere the classic law gives its bits at about half the
+  // cost (the walls, a scalar loop).
   ContactForce evaluate(const ContactGeometry& g, double& xi, double dt) const noexcept {
-    return onset_touch ? evaluate_with<true>(g, xi, dt) : evaluate_with<false>(g, xi, dt);
+    return onset_touch && has_event(g, xi, dt) ? evaluate_with<true>(g, xi, dt)
+                                               : evaluate_with<false>(g, xi, dt);
   }
 
   // Whether a contact of spring xi (0: new) has an event of the touch onset in this step:
   // it starts, it ends before the next step, or its cone closes in it or before the next.
   // Without one the touch onset gives the classic law's result, to the bit (w = 1, xi_0 =
   // xi, h = dt), so a loop may run the classic law everywhere and redo only these.
+  // The cone closed in the step (-k_n v_n dt < F_n <= 0) or closes before the next one
+  // (0 < F_n < k_n v_n dt) is one test, |F_n| < k_n v_n dt (F_n unclamped).
   bool has_event(const ContactGeometry& g, double xi, double dt) const noexcept {
     const double f_raw = k_n * g.delta - gamma_n * g.m_eff * g.v_n;
-    const double k_n_v_dt = k_n * g.v_n * dt;
-    return xi == 0.0 || g.v_n * dt > g.delta || (f_raw <= 0.0 && f_raw + k_n_v_dt > 0.0) ||
-           (f_raw > 0.0 && f_raw < k_n_v_dt);
+    return xi == 0.0 || g.v_n * dt > g.delta || std::fabs(f_raw) < k_n * g.v_n * dt;
   }
 
   template <bool kTouch>

@@ -3,6 +3,8 @@
 #include "vibrodem/engine/pair_pass.hpp"
 
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 
 #include "../pair_gather.hpp"
 
@@ -32,16 +34,19 @@ void start_band(Engine& e, std::size_t lo, std::size_t hi, std::size_t cross_lo,
 // (no branches, no stores to the disks), into the per-contact results. Returns the largest
 // overlap that breaks safety.max_overlap (0 if none).
 // The contacts of stage 2 marked with an event of the touch onset (a few per cent of a
-// step's contacts: those that start or end, or whose cone closes), evaluated once more with
-// the touch law; the normal force and the overlap are the same.
+// step's contacts: those that start or end, or whose cone closes; `events` of them),
+// evaluated once more with the touch law; the normal force and the overlap are the same.
+// The marks are read eight at a time (a word of bytes), so a run of contacts without an
+// event costs one test, and the scan stops at the last event.
 template <class F>
-void redo_events(const Engine& e, ContactBatch& batch, std::size_t m_pad) noexcept {
+void redo_events(const Engine& e, ContactBatch& batch, std::size_t m_pad,
+                 std::size_t events) noexcept {
   const double dt = e.params.dt;
   const LinearSpringDashpot pm = e.params.pair_model;
   const UniformDisk u = e.uniform;
   const ContactBatch::Results<double> out = batch.results();
-  for (std::size_t j = 0; j < m_pad; ++j) {
-    if (batch.event[j] == 0.0) continue;
+  const std::uint8_t* marks = batch.event.data();
+  const auto redo = [&](std::size_t j) {
     const double rx = batch.rx[j], rz = batch.rz[j], d = F::kUniform ? u.d : batch.d[j];
     const double r = std::sqrt(rx * rx + rz * rz), inv_r = 1.0 / r;
     ContactGeometry geo;
@@ -61,6 +66,15 @@ void redo_events(const Engine& e, ContactBatch& batch, std::size_t m_pad) noexce
     out.ta[j] = ra * cf.f_t;
     out.tc[j] = rc * cf.f_t;
     out.spring_new[j] = spring;
+  };
+  for (std::size_t k = 0; k < m_pad && events > 0; k += 8) {
+    std::uint64_t word;
+    std::memcpy(&word, marks + k, sizeof word);
+    while (word != 0) {
+      redo(k + static_cast<std::size_t>(__builtin_ctzll(word)) / 8);
+      word &= word - 1;  // each mark is the byte 1: its lowest bit is the only one set
+      --events;
+    }
   }
 }
 
@@ -81,8 +95,9 @@ double evaluate_contacts_with(const Engine& e, ContactBatch& batch, std::size_t 
   const double* __restrict in_dvz = batch.dvz.data();
   const double* __restrict in_spin = batch.spin.data();
   const ContactBatch::Results<double> out = batch.results();
-  double* __restrict out_event = batch.event.data();
-#pragma omp simd reduction(max : worst_overlap)
+  std::uint8_t* __restrict out_event = batch.event.data();
+  std::size_t events = 0;
+#pragma omp simd reduction(max : worst_overlap) reduction(+ : events)
   for (std::size_t j = 0; j < m_pad; ++j) {
     const double rx = in_rx[j], rz = in_rz[j], d = F::kUniform ? u.d : in_d[j];
     const double r = std::sqrt(rx * rx + rz * rz), inv_r = 1.0 / r;
@@ -101,7 +116,11 @@ double evaluate_contacts_with(const Engine& e, ContactBatch& batch, std::size_t 
       spring = in_xi[j];
       // The classic law lane-parallel; with the touch onset the contacts with an event are
       // marked and evaluated again below (the same result as the touch law everywhere).
-      if constexpr (kTouch) out_event[j] = pm.has_event(geo, spring, dt) ? 1.0 : 0.0;
+      if constexpr (kTouch) {
+        const bool event = pm.has_event(geo, spring, dt);
+        out_event[j] = event ? 1 : 0;
+        events += event ? 1 : 0;
+      }
       const ContactForce cf = pm.template evaluate_with<false>(geo, spring, dt);
       f_n = cf.f_n;
       f_t = cf.f_t;
@@ -119,7 +138,9 @@ double evaluate_contacts_with(const Engine& e, ContactBatch& batch, std::size_t 
     out.overlap[j] = ov;
     worst_overlap = ov > worst_overlap ? ov : worst_overlap;
   }
-  if constexpr (kTouch) redo_events<F>(e, batch, m_pad);
+  if constexpr (kTouch) {
+    if (events > 0) redo_events<F>(e, batch, m_pad, events);
+  }
   return worst_overlap;
 }
 
