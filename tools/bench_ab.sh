@@ -27,6 +27,14 @@ a_bench=$wt/build/bench/vibrodem_bench
 
 export VIBRODEM_BENCH_CACHE=${VIBRODEM_BENCH_CACHE:-$bdir/bench_cache}
 mkdir -p "$VIBRODEM_BENCH_CACHE"
+# The warmed-up beds are cached under a hash of the scene's text, and each binary reads the
+# perf_configs/ of its own tree: a comment changed in a scene file would give A a bed of its
+# own, warmed up with its own contact law (a111419's random beds had half the contacts of
+# main's). A runs on this tree's scene files, so both time the same states (restored after).
+for f in "$root"/perf_configs/n*.toml; do
+  [[ -f "$wt/perf_configs/$(basename "$f")" ]] && cp "$f" "$wt/perf_configs/"
+done
+trap 'git -C "$wt" checkout -q -- perf_configs' EXIT
 out=$(mktemp)
 echo "A = $sha ($a_bench), B = working tree ($b_bench), $rounds rounds, load $(cut -d' ' -f1-3 /proc/loadavg)" >&2
 for ((r = 1; r <= rounds; ++r)); do

@@ -29,6 +29,7 @@ struct ContactBatch {
   // ends, or its Coulomb cone closes): stage 2 evaluates those once more with the event
   // rules (src/engine/pair_pass.cpp). Bytes, so that eight contacts are read as one word.
   std::vector<std::uint8_t> event;
+  std::vector<std::int32_t> event_list;  // the marked contacts, in order (stage 2)
   // The result columns as plain pointers: T = double to write them (stage 2), const double
   // to read them (stage 3).
   template <class T>
@@ -65,12 +66,14 @@ struct ContactBatch {
   }
   std::size_t bytes() const noexcept {
     return touch.capacity() + event.capacity() +
-           (pair.capacity() * 3 + near_wall.capacity()) * sizeof(std::int32_t) +
+           (pair.capacity() * 4 + near_wall.capacity()) * sizeof(std::int32_t) +
            rx.capacity() * 16 * sizeof(double);
   }
 
  private:
-  std::array<std::vector<std::int32_t>*, 3> int_columns() { return {&pair, &first, &second}; }
+  std::array<std::vector<std::int32_t>*, 4> int_columns() {
+    return {&pair, &first, &second, &event_list};
+  }
   std::array<std::vector<double>*, 16> double_columns() {
     return {&rx,  &rz,   &d,  &m_eff, &r_a, &r_c, &spring,     &dvx,
             &dvz, &spin, &px, &pz,    &ta,  &tc,  &spring_new, &overlap};

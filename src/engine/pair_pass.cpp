@@ -36,45 +36,59 @@ void start_band(Engine& e, std::size_t lo, std::size_t hi, std::size_t cross_lo,
 // The contacts of stage 2 marked with an event of the touch onset (a few per cent of a
 // step's contacts: those that start or end, or whose cone closes; `events` of them),
 // evaluated once more with the touch law; the normal force and the overlap are the same.
-// The marks are read eight at a time (a word of bytes), so a run of contacts without an
-// event costs one test, and the scan stops at the last event.
+// The marks are read eight at a time (a word of bytes: a run of contacts without an event
+// costs one test, and the scan stops at the last event) into a list of the marked contacts,
+// and the touch law runs lane-parallel over that list.
 template <class F>
 void redo_events(const Engine& e, ContactBatch& batch, std::size_t m_pad,
                  std::size_t events) noexcept {
   const double dt = e.params.dt;
   const LinearSpringDashpot pm = e.params.pair_model;
   const UniformDisk u = e.uniform;
+  const std::uint8_t* __restrict marks = batch.event.data();
+  std::int32_t* __restrict list = batch.event_list.data();
+  std::size_t n = 0;
+  for (std::size_t k = 0; k < m_pad && n < events; k += 8) {
+    std::uint64_t word;
+    std::memcpy(&word, marks + k, sizeof word);
+    while (word != 0) {
+      list[n++] = static_cast<std::int32_t>(k + static_cast<std::size_t>(__builtin_ctzll(word)) / 8);
+      word &= word - 1;  // each mark is the byte 1: its lowest bit is the only one set
+    }
+  }
+  const double* __restrict in_rx = batch.rx.data();
+  const double* __restrict in_rz = batch.rz.data();
+  const double* __restrict in_d = batch.d.data();
+  const double* __restrict in_meff = batch.m_eff.data();
+  const double* __restrict in_ra = batch.r_a.data();
+  const double* __restrict in_rc = batch.r_c.data();
+  const double* __restrict in_xi = batch.spring.data();
+  const double* __restrict in_dvx = batch.dvx.data();
+  const double* __restrict in_dvz = batch.dvz.data();
+  const double* __restrict in_spin = batch.spin.data();
   const ContactBatch::Results<double> out = batch.results();
-  const std::uint8_t* marks = batch.event.data();
-  const auto redo = [&](std::size_t j) {
-    const double rx = batch.rx[j], rz = batch.rz[j], d = F::kUniform ? u.d : batch.d[j];
+#pragma omp simd
+  for (std::size_t q = 0; q < n; ++q) {
+    const auto j = static_cast<std::size_t>(list[q]);
+    const double rx = in_rx[j], rz = in_rz[j], d = F::kUniform ? u.d : in_d[j];
     const double r = std::sqrt(rx * rx + rz * rz), inv_r = 1.0 / r;
     ContactGeometry geo;
     geo.nx = rx * inv_r;
     geo.nz = rz * inv_r;
     geo.delta = d - r;
-    const double dvx = batch.dvx[j], dvz = batch.dvz[j];
+    const double dvx = in_dvx[j], dvz = in_dvz[j];
     geo.v_n = dvx * geo.nx + dvz * geo.nz;
-    geo.m_eff = F::kUniform ? u.m_eff : batch.m_eff[j];
-    geo.v_t = -dvx * geo.nz + dvz * geo.nx - batch.spin[j];
-    double spring = batch.spring[j];
+    geo.m_eff = F::kUniform ? u.m_eff : in_meff[j];
+    geo.v_t = -dvx * geo.nz + dvz * geo.nx - in_spin[j];
+    double spring = in_xi[j];
     const ContactForce cf = pm.template evaluate_with<true>(geo, spring, dt);
-    const double ra = F::kUniform ? u.radius : batch.r_a[j];
-    const double rc = F::kUniform ? u.radius : batch.r_c[j];
+    const double ra = F::kUniform ? u.radius : in_ra[j];
+    const double rc = F::kUniform ? u.radius : in_rc[j];
     out.px[j] = cf.f_n * geo.nx - cf.f_t * geo.nz;
     out.pz[j] = cf.f_n * geo.nz + cf.f_t * geo.nx;
     out.ta[j] = ra * cf.f_t;
     out.tc[j] = rc * cf.f_t;
     out.spring_new[j] = spring;
-  };
-  for (std::size_t k = 0; k < m_pad && events > 0; k += 8) {
-    std::uint64_t word;
-    std::memcpy(&word, marks + k, sizeof word);
-    while (word != 0) {
-      redo(k + static_cast<std::size_t>(__builtin_ctzll(word)) / 8);
-      word &= word - 1;  // each mark is the byte 1: its lowest bit is the only one set
-      --events;
-    }
   }
 }
 
