@@ -111,9 +111,11 @@ void SweepRunner::print_plan() const {
               "regime", "predicted", "state");
   for (const SweepPoint* p : order_) {
     const bool done = std::find(pending_.begin(), pending_.end(), p) == pending_.end();
-    std::printf("%-40s %8.4g %8.4g %8.4g %12lld %6d %-10s %9.1fs  %s\n", p->name.c_str(), p->derived.gamma,
+    // Seconds with one decimal, or three significant digits for the tiny points of a test sweep.
+    const double sec = predicted_.seconds[p->index];
+    std::printf("%-40s %8.4g %8.4g %8.4g %12lld %6d %-10s %9.*fs  %s\n", p->name.c_str(), p->derived.gamma,
                 p->derived.k_m, p->derived.n_layers, static_cast<long long>(p->derived.total_steps), p->particles,
-                regime_name(model_.regime(p->derived.gamma)), predicted_.seconds[p->index],
+                regime_name(model_.regime(p->derived.gamma)), sec >= 10 || sec <= 0 ? 1 : 3, sec,
                 done ? "finished" : "to run");
   }
   double pending_total = 0.0;

@@ -31,6 +31,10 @@ std::string float_text(double v) {
   if (std::isnan(v)) return "nan";
   if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
   char buf[40];
+  if (v == std::trunc(v) && std::fabs(v) < 1e15) {  // 40.0, not 4e+01
+    std::snprintf(buf, sizeof buf, "%.1f", v);
+    return buf;
+  }
   for (int precision = 1; precision <= 17; ++precision) {
     std::snprintf(buf, sizeof buf, "%.*g", precision, v);
     if (std::strtod(buf, nullptr) == v) break;
