@@ -41,9 +41,79 @@ toml::table override_value(const std::string& value) {
   return parsed;
 }
 
+// When a value of a key is a choice of its either/or pair (issue 15): any value, only a
+// number other than 0 (time.dt = 0 means "derive it"), or only a non-empty list.
+enum class Choice { kAny, kNonZero, kNonEmpty };
+
+struct Exclusive {
+  const char* a;
+  Choice a_choice;
+  const char* b;
+  Choice b_choice;
+};
+
+// The pairs of keys of which a scene gives one: the reader or the validation refuses both, or
+// the first silently wins over the second (time.dt over time.steps_per_contact, output.every
+// over output.frames_per_period). A --set of one replaces the other where the file (or the
+// built-in defaults) gave it; --set of both is refused.
+constexpr Exclusive kExclusive[] = {
+    {"drive.gamma", Choice::kAny, "drive.amplitude", Choice::kAny},
+    {"time.duration", Choice::kAny, "time.periods", Choice::kAny},
+    {"time.dt", Choice::kNonZero, "time.steps_per_contact", Choice::kAny},
+    {"output.every", Choice::kNonZero, "output.every_periods", Choice::kNonZero},
+    {"output.every", Choice::kNonZero, "output.frames_per_period", Choice::kAny},
+    {"output.every", Choice::kNonZero, "output.phases", Choice::kNonEmpty},
+    {"output.every_periods", Choice::kNonZero, "output.frames_per_period", Choice::kAny},
+};
+
+// The last --set of `key`, or nullptr.
+const std::pair<std::string, std::string>* last_override(const Overrides& overrides, const std::string& key) {
+  for (auto it = overrides.rbegin(); it != overrides.rend(); ++it)
+    if (it->first == key) return &*it;
+  return nullptr;
+}
+
+bool is_choice(const std::string& value, Choice choice) {
+  if (choice == Choice::kAny) return true;
+  const toml::table parsed = override_value(value);
+  const toml::node* v = parsed.get("v");
+  if (choice == Choice::kNonEmpty) return !(v->is_array() && v->as_array()->empty());
+  if (v->is_integer()) return v->as_integer()->get() != 0;
+  if (v->is_floating_point()) return v->as_floating_point()->get() != 0.0;
+  return true;  // not a number: the reader names the type error
+}
+
+// Removes the dotted key from the table, when it is there.
+void erase_key(toml::table& root, const std::string& key) {
+  const std::size_t dot = key.rfind('.');
+  toml::table* table = &root;
+  if (dot != std::string::npos) {
+    toml::node* parent = root.at_path(key.substr(0, dot)).node();
+    if (!parent || !parent->is_table()) return;
+    table = parent->as_table();
+  }
+  table->erase(dot == std::string::npos ? key : key.substr(dot + 1));
+}
+
+// Issue 15: the command line wins over the file's half of an either/or pair.
+void resolve_exclusive(toml::table& root, const Overrides& overrides) {
+  for (const Exclusive& pair : kExclusive) {
+    const auto* a = last_override(overrides, pair.a);
+    const auto* b = last_override(overrides, pair.b);
+    const bool chose_a = a && is_choice(a->second, pair.a_choice);
+    const bool chose_b = b && is_choice(b->second, pair.b_choice);
+    if (chose_a && chose_b)
+      fail("--set " + a->first + "=" + a->second + " and --set " + b->first + "=" + b->second,
+           std::string("give ") + pair.a + " or " + pair.b + ", not both");
+    if (chose_a) erase_key(root, pair.b);
+    if (chose_b) erase_key(root, pair.a);
+  }
+}
+
 }  // namespace
 
 void apply_overrides(toml::table& root, const Overrides& overrides, const Locator& where) {
+  resolve_exclusive(root, overrides);
   for (const auto& [key, value] : overrides) {
     toml::table* table = &root;
     std::string path;
