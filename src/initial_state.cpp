@@ -25,6 +25,32 @@ constexpr double kQuenchBelow = 0.05;
 
 double uniform01(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11) * 0x1.0p-53; }
 
+// A standard normal number by Box-Muller (one per pair of uniforms; 1 - u keeps the
+// logarithm's argument in (0, 1]). No std::normal_distribution: its algorithm is the
+// library's choice, so its numbers differ between platforms.
+double standard_normal(std::mt19937_64& rng) {
+  const double u1 = 1.0 - uniform01(rng), u2 = uniform01(rng);
+  return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * M_PI * u2);
+}
+
+// The diameters of a random pour in id order, drawn first from the pour's generator: none
+// for "mono" (so a monodisperse pour is the one of earlier versions), d (1 + w (2u - 1)) for
+// "uniform", d (1 + w z) for "normal" with z standard normal, drawn again while |z| > 3.
+std::vector<double> pour_diameters(const Scene& s, std::mt19937_64& rng) {
+  const double d = s.particles.diameter, w = s.particles.polydispersity;
+  std::vector<double> out(static_cast<std::size_t>(s.particles.count), d);
+  if (s.particles.size_distribution == SizeDistribution::kUniform) {
+    for (double& di : out) di = d * (1.0 + w * (2.0 * uniform01(rng) - 1.0));
+  } else if (s.particles.size_distribution == SizeDistribution::kNormal) {
+    for (double& di : out) {
+      double z = standard_normal(rng);
+      while (std::fabs(z) > kNormalTruncation) z = standard_normal(rng);
+      di = d * (1.0 + w * z);
+    }
+  }
+  return out;
+}
+
 // Keeps the first n disks in row-major order (lowest rows first, then by x), with a
 // partial last row centred horizontally.
 std::vector<DiskSpec> fill_rows(std::vector<std::vector<DiskSpec>> rows, std::size_t n) {
@@ -111,15 +137,21 @@ std::pair<double, double> crystal_side_gaps(const Scene& s) {
 }
 
 std::vector<DiskSpec> random_pour(const Scene& s, double& pour_height) {
-  const double d = s.particles.diameter, r = 0.5 * d, w = s.box.width;
+  const double w = s.box.width;
   const auto n = static_cast<std::size_t>(s.particles.count);
+  std::mt19937_64 rng(s.particles.seed);
+  const std::vector<double> diameters = pour_diameters(s, rng);
+  double d = s.particles.diameter, area = n * M_PI * d * d / 4.0;
+  if (s.particles.size_distribution != SizeDistribution::kMono) {
+    d = *std::max_element(diameters.begin(), diameters.end());
+    area = 0.0;
+    for (double di : diameters) area += M_PI * di * di / 4.0;
+  }
   // Random sequential placement jams near 55% in 2D: pour at 35% into a region as
   // tall as that needs, which may be taller than the box (settling takes it down).
-  pour_height = s.particles.pour_height > 0
-                    ? s.particles.pour_height
-                    : std::max(2.0 * d, n * M_PI * d * d / 4.0 / (0.35 * w) + d);
-  std::mt19937_64 rng(s.particles.seed);
-  const double cell = d;
+  pour_height = s.particles.pour_height > 0 ? s.particles.pour_height
+                                            : std::max(2.0 * d, area / (0.35 * w) + d);
+  const double cell = d;  // the largest diameter: overlapping disks sit in adjacent cells
   const int nx = std::max(1, static_cast<int>(w / cell));
   const int nz = std::max(1, static_cast<int>(pour_height / cell) + 1);
   std::vector<std::vector<std::int32_t>> grid(static_cast<std::size_t>(nx) * nz);
@@ -136,8 +168,9 @@ std::vector<DiskSpec> random_pour(const Scene& s, double& pour_height) {
           << pour_height << "; raise particles.pour_height";
       throw SceneError(msg.str());
     }
-    const double px = -0.5 * w + r + uniform01(rng) * (w - d);
-    const double pz = r + uniform01(rng) * (pour_height - d);
+    const double di = diameters[disks.size()], ri = 0.5 * di;
+    const double px = -0.5 * w + ri + uniform01(rng) * (w - di);
+    const double pz = ri + uniform01(rng) * (pour_height - di);
     const int cx = std::min(nx - 1, static_cast<int>((px + 0.5 * w) / w * nx));
     const int cz = std::min(nz - 1, static_cast<int>(pz / pour_height * nz));
     bool free = true;
@@ -145,7 +178,8 @@ std::vector<DiskSpec> random_pour(const Scene& s, double& pour_height) {
       for (int gx = std::max(0, cx - 1); gx <= std::min(nx - 1, cx + 1) && free; ++gx)
         for (std::int32_t k : grid[static_cast<std::size_t>(gz) * nx + gx]) {
           const double dx = disks[k].x - px, dz = disks[k].z - (z_base + pz);
-          if (dx * dx + dz * dz < d * d) {
+          const double contact = 0.5 * (di + disks[k].diameter);
+          if (dx * dx + dz * dz < contact * contact) {
             free = false;
             break;
           }
@@ -155,7 +189,7 @@ std::vector<DiskSpec> random_pour(const Scene& s, double& pour_height) {
     DiskSpec disk;
     disk.x = px;
     disk.z = z_base + pz;
-    disk.diameter = d;
+    disk.diameter = di;
     disks.push_back(disk);
   }
   return disks;
@@ -177,6 +211,7 @@ std::vector<DiskSpec> settle(const Scene& s, std::vector<DiskSpec> disks, double
   box.time.dt = 0.0;
   box.time.integrator = IntegratorKind::kVelocityVerlet;
   box.output.file.clear();
+  box.measure.wall_forces = false;
   const double shift = z_bottom - (-0.5 * box.box.height);
   for (auto& d : disks) d.z -= shift;
   for (int stage = 0; stage < 2; ++stage) {

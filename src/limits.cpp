@@ -42,14 +42,7 @@ const Suspect& pick(const KeyWhere& where, const std::vector<Suspect>& suspects)
   throw SceneError(where.at(s.key, fmt(s.value)) + ": " + rule);
 }
 
-double largest_diameter(const Scene& s) {
-  double d = s.particles.diameter;
-  if (s.particles.init == InitKind::kList && !s.particles.disks.empty()) {
-    d = 0;
-    for (const DiskSpec& disk : s.particles.disks) d = std::max(d, disk.diameter);
-  }
-  return d;
-}
+double largest_diameter(const Scene& s) { return diameter_bounds(s).second; }
 
 // The keys that make dt small: an explicit time.dt, else what sets the contact time.
 std::vector<Suspect> dt_suspects(const Scene& s, double dt) {

@@ -34,7 +34,9 @@ std::vector<DiskSpec> crystal_a(const Scene& scene);
 // (Lx - d - (n_cols - 1) sqrt(3)/2 d) is split equally.
 std::vector<DiskSpec> crystal_b(const Scene& scene);
 // Random sequential placement without overlap in a pour region of the box's width
-// (taller than the box when needed); not yet settled.
+// (taller than the box when needed); not yet settled. The diameters follow
+// particles.size_distribution (drawn first, in id order, from the seeded generator; none
+// drawn for "mono"), the positions follow.
 std::vector<DiskSpec> random_pour(const Scene& scene, double& pour_height);
 // Gaps between the crystal of the scene (crystal-a or crystal-b) and the left and right
 // side walls; below kLockedCrystalGap diameters the crystal counts as touching a wall.

@@ -42,6 +42,12 @@ struct DiskSpec {
 };
 
 enum class InitKind { kCrystalA, kCrystalB, kRandom, kList };
+// Diameters of a random pour (particles.size_distribution; docs/model.md): all
+// particles.diameter, uniform in d (1 +- w), or Gaussian with sd w d truncated at +-3 sd
+// (w = particles.polydispersity).
+enum class SizeDistribution { kMono, kUniform, kNormal };
+// A truncated Gaussian keeps |diameter - d| <= this many standard deviations.
+inline constexpr double kNormalTruncation = 3.0;
 enum class IntegratorKind { kVelocityVerlet, kSemiImplicitEuler, kGear4 };
 
 struct Scene {
@@ -78,6 +84,10 @@ struct Scene {
     // Crystals: each disk starts with velocity components uniform in
     // [-jitter, jitter] sqrt(g sigma), net momentum removed (0: at rest; docs/model.md).
     double jitter = 1e-3;
+    // Random pour: the distribution of the diameters around `diameter` and its relative
+    // width w (uniform: d (1 +- w); normal: sd w d, truncated at kNormalTruncation sd).
+    SizeDistribution size_distribution = SizeDistribution::kMono;
+    double polydispersity = 0.0;
     std::vector<DiskSpec> disks;  // init = list
     double pour_height = 0.0;     // random: height of the pour region (0 = chosen automatically)
     double settle_speed = 1e-3;   // random: at rest when max |v| < settle_speed [sqrt(g sigma)]
@@ -127,6 +137,8 @@ struct Scene {
     bool temperature = false;
     bool slip = false;
     bool order = false;
+    // Force of each wall on the bed, averaged over the steps between samples (docs/model.md).
+    bool wall_forces = false;
     int phases_per_period = 16;
     double transient_periods = 0.0;
     double surface_depth = 10.0;   // bulk: farther than this below the free surface
@@ -176,5 +188,8 @@ Scene parse_scene(const std::string& text, const std::string& source,
 // Called by load/parse_scene; callable after editing a Scene in code.
 void validate_scene(const Scene& scene);
 Derived derive(const Scene& scene);
+// The smallest and largest diameter the scene's bed can hold: of the list, of the size
+// distribution's support (random pour), else particles.diameter.
+std::pair<double, double> diameter_bounds(const Scene& scene);
 
 }  // namespace vibrodem

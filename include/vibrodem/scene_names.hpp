@@ -19,6 +19,23 @@ inline constexpr InitName kInitNames[] = {
     {InitKind::kList, "list", "list"},
 };
 
+struct SizeDistributionName {
+  SizeDistribution kind;
+  const char* scene;  // particles.size_distribution in a scene file
+};
+
+inline constexpr SizeDistributionName kSizeDistributionNames[] = {
+    {SizeDistribution::kMono, "mono"},
+    {SizeDistribution::kUniform, "uniform"},
+    {SizeDistribution::kNormal, "normal"},
+};
+
+constexpr const char* size_distribution_name(SizeDistribution kind) {
+  for (const SizeDistributionName& n : kSizeDistributionNames)
+    if (n.kind == kind) return n.scene;
+  return "?";
+}
+
 struct IntegratorName {
   IntegratorKind kind;
   const char* scene;  // time.integrator in a scene file

@@ -12,15 +12,7 @@ double disk_mass(const Scene& s, double diameter) {
   return vibrodem::disk_mass(s.particles.density, diameter);
 }
 
-std::pair<double, double> diameter_range(const Scene& s) {
-  const auto& disks = s.particles.disks;
-  if (s.particles.init != InitKind::kList || disks.empty())
-    return {s.particles.diameter, s.particles.diameter};
-  auto [lo, hi] = std::minmax_element(disks.begin(), disks.end(), [](const DiskSpec& a, const DiskSpec& b) {
-    return a.diameter < b.diameter;
-  });
-  return {lo->diameter, hi->diameter};
-}
+std::pair<double, double> diameter_range(const Scene& s) { return diameter_bounds(s); }
 
 double contact_time(const ContactParams& c, double m_eff) {
   const double w2 = c.k_n / m_eff - c.gamma_n * c.gamma_n / 4;
@@ -30,6 +22,22 @@ double contact_time(const ContactParams& c, double m_eff) {
 }  // namespace vibrodem::scene_detail
 
 namespace vibrodem {
+
+std::pair<double, double> diameter_bounds(const Scene& s) {
+  const Scene::Particles& p = s.particles;
+  const double d = p.diameter, w = p.polydispersity;
+  if (p.init == InitKind::kList && !p.disks.empty()) {
+    auto [lo, hi] = std::minmax_element(p.disks.begin(), p.disks.end(), [](const DiskSpec& a, const DiskSpec& b) {
+      return a.diameter < b.diameter;
+    });
+    return {lo->diameter, hi->diameter};
+  }
+  if (p.init == InitKind::kRandom && p.size_distribution == SizeDistribution::kUniform)
+    return {d * (1 - w), d * (1 + w)};
+  if (p.init == InitKind::kRandom && p.size_distribution == SizeDistribution::kNormal)
+    return {d * (1 - kNormalTruncation * w), d * (1 + kNormalTruncation * w)};
+  return {d, d};
+}
 
 Derived derive(const Scene& s) {
   Derived out;

@@ -172,6 +172,12 @@ std::vector<std::pair<std::string, InitKind>> init_choices() {
   return out;
 }
 
+std::vector<std::pair<std::string, SizeDistribution>> size_distribution_choices() {
+  std::vector<std::pair<std::string, SizeDistribution>> out;
+  for (const SizeDistributionName& n : kSizeDistributionNames) out.emplace_back(n.scene, n.kind);
+  return out;
+}
+
 std::vector<std::pair<std::string, IntegratorKind>> integrator_choices() {
   std::vector<std::pair<std::string, IntegratorKind>> out;
   for (const IntegratorName& n : kIntegratorNames) out.emplace_back(n.scene, n.kind);
@@ -215,6 +221,9 @@ void read_particles(const Reader& r, Scene& scene) {
   r.read_choice<InitKind>("particles.init", p.init, init_choices());
   r.read("particles.seed", p.seed);
   r.read("particles.jitter", p.jitter);
+  r.read_choice<SizeDistribution>("particles.size_distribution", p.size_distribution,
+                                  size_distribution_choices());
+  r.read("particles.polydispersity", p.polydispersity);
   r.read("particles.pour_height", p.pour_height);
   r.read("particles.settle_speed", p.settle_speed);
   r.read("particles.tracers", p.tracers);
@@ -277,6 +286,7 @@ void read_run_settings(const Reader& r, Scene& scene) {
   r.read("measure.temperature", m.temperature);
   r.read("measure.slip", m.slip);
   r.read("measure.order", m.order);
+  r.read("measure.wall_forces", m.wall_forces);
   r.read("measure.phases_per_period", m.phases_per_period);
   r.read("measure.transient_periods", m.transient_periods);
   r.read("measure.surface_depth", m.surface_depth);

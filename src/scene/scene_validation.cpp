@@ -79,6 +79,37 @@ void check_world_ranges(const Scene& s, const Checker& c) {
   check_contact(c, "wall", s.wall);
 }
 
+// particles.size_distribution and particles.polydispersity (issue 15): a width that keeps every
+// diameter positive, and only for a random pour.
+void check_sizes(const Scene& s, const Checker& c) {
+  const Scene::Particles& p = s.particles;
+  const double w = p.polydispersity;
+  const std::string dist = std::string("\"") + size_distribution_name(p.size_distribution) + "\"";
+  c.non_negative("particles.polydispersity", w);
+  const bool mono = p.size_distribution == SizeDistribution::kMono;
+  if ((!mono || w > 0) && p.init != InitKind::kRandom) {
+    const std::string why =
+        p.init == InitKind::kList
+            ? "a list gives each disk its diameter ([[particles.disk]] diameter)"
+            : std::string("a lattice needs one size (particles.init = \"") + init_name(p.init).scene +
+                  "\"); use particles.init = \"random\" for a polydisperse bed";
+    if (!mono) fail(c.where().at("particles.size_distribution", dist), "only for a random pour: " + why);
+    c.require(false, "particles.polydispersity", w, "only for a random pour: " + why);
+  }
+  if (mono) {
+    c.require(w == 0, "particles.polydispersity", w,
+              "needs particles.size_distribution = \"uniform\" or \"normal\" (\"mono\": every disk "
+              "particles.diameter)");
+    return;
+  }
+  if (p.size_distribution == SizeDistribution::kUniform)
+    c.require(w < 1, "particles.polydispersity", w,
+              "must be < 1 with \"uniform\" (diameters in d (1 +- w) must stay > 0)");
+  else
+    c.require(kNormalTruncation * w < 1, "particles.polydispersity", w,
+              "must be < 1/3 with \"normal\" (the truncation at d (1 - 3 w) must stay > 0)");
+}
+
 void check_particle_ranges(const Scene& s, const Checker& c) {
   const Scene::Particles& p = s.particles;
   c.between("particles.count", p.count, 1, kMaxCount);
@@ -90,6 +121,7 @@ void check_particle_ranges(const Scene& s, const Checker& c) {
             "must be <= " + value_text(kMaxJitter) +
                 " [sqrt(g sigma)]: a perturbation to make crystal runs independent, not a temperature");
   c.positive("particles.settle_speed", p.settle_speed);
+  check_sizes(s, c);
   c.non_negative("particles.wall_gap", p.wall_gap);
   c.require(p.wall_gap == 0 || 2 * p.wall_gap <= s.box.width - p.diameter, "particles.wall_gap", p.wall_gap,
             "leaves no room for a disk between the gaps (width - 2 wall_gap < diameter)");
@@ -229,7 +261,12 @@ void check_fit(const Scene& s, const Checker& c) {
                   std::to_string(columns) + " columns of " + std::to_string(tall) + "/" +
                   std::to_string(short_) + " in " + room_text + ")");
   } else if (p.init == InitKind::kRandom) {
-    const double fraction = p.count * kPi * d * d / 4 / (s.box.width * room);
+    // The mean of d^2 over the size distribution: uniform 1 + w^2/3, normal at most 1 + w^2.
+    const double w = p.polydispersity;
+    const double spread = p.size_distribution == SizeDistribution::kUniform  ? 1 + w * w / 3
+                          : p.size_distribution == SizeDistribution::kNormal ? 1 + w * w
+                                                                             : 1.0;
+    const double fraction = p.count * kPi * d * d / 4 * spread / (s.box.width * room);
     c.require(fraction <= kMaxRandomFraction, "particles.count", p.count,
               "more disks than fit: area fraction N pi d^2/4 / (width (height - 2 amplitude)) = " +
                   fmt(fraction) + " exceeds " + fmt(kMaxRandomFraction));

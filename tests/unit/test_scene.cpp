@@ -332,8 +332,6 @@ TEST(SceneErrors, UnknownEnumListsTheAllowed) {
 TEST(SceneErrors, GammaAndAmplitudeBoth) {
   EXPECT_TRUE(contains(error_of("[drive]\ngamma = 2\namplitude = 2\n"),
                        {"scene.toml:3: drive.amplitude = 2", "not both", "scene.toml:2"}));
-  EXPECT_TRUE(contains(error_of("[drive]\ngamma = 2\n", {"drive.amplitude=1"}),
-                       {"--set drive.amplitude=1", "not both"}));
   EXPECT_TRUE(contains(error_of("[drive]\ngamma = 2\nomega = 0\n"), {"scene.toml:2: drive.gamma = 2", "omega > 0"}));
   EXPECT_TRUE(contains(error_of("gravity = 0\n[drive]\ngamma = 2\n"),
                        {"scene.toml:3: drive.gamma = 2", "gravity > 0"}));
@@ -342,6 +340,127 @@ TEST(SceneErrors, GammaAndAmplitudeBoth) {
 TEST(SceneErrors, DurationAndPeriodsBoth) {
   EXPECT_TRUE(contains(error_of("[time]\nduration = 5\nperiods = 2\n"),
                        {"scene.toml:3: time.periods = 2", "not both", "scene.toml:2"}));
+}
+
+// Issue 15: a --set of one key of an either/or pair replaces the file's other key, in both
+// directions; both keys given by --set are refused, naming both.
+TEST(SceneOverrides, GammaOrAmplitudeFromTheCommandLineWins) {
+  Scene s = parse_scene("[drive]\ngamma = 2\n", "scene.toml", {"drive.amplitude=0.5"});
+  EXPECT_DOUBLE_EQ(s.drive.amplitude, 0.5);
+  EXPECT_DOUBLE_EQ(s.drive.gamma, 0.5);  // omega = g = 1
+  s = parse_scene("[drive]\namplitude = 0.5\n", "scene.toml", {"drive.gamma=3"});
+  EXPECT_DOUBLE_EQ(s.drive.gamma, 3.0);
+  EXPECT_DOUBLE_EQ(s.drive.amplitude, 3.0);
+  EXPECT_TRUE(contains(error_of("[drive]\ngamma = 2\n", {"drive.gamma=3", "drive.amplitude=1"}),
+                       {"--set drive.gamma=3 and --set drive.amplitude=1", "not both"}));
+}
+
+TEST(SceneOverrides, DurationOrPeriodsFromTheCommandLineWins) {
+  Scene s = parse_scene("[time]\nperiods = 3\n", "scene.toml", {"time.duration=5"});
+  EXPECT_DOUBLE_EQ(s.time.duration, 5.0);
+  EXPECT_DOUBLE_EQ(derive(s).duration, 5.0);
+  s = parse_scene("[time]\nduration = 5\n", "scene.toml", {"time.periods=2"});
+  EXPECT_EQ(s.time.duration, 0.0);
+  EXPECT_DOUBLE_EQ(s.time.periods, 2.0);
+  EXPECT_DOUBLE_EQ(derive(s).duration, 4 * kPi);
+  EXPECT_TRUE(contains(error_of("[time]\nperiods = 3\n", {"time.duration=5", "time.periods=2"}),
+                       {"--set time.duration=5 and --set time.periods=2", "not both"}));
+}
+
+TEST(SceneOverrides, DtOrStepsPerContactFromTheCommandLineWins) {
+  Scene s = parse_scene("[time]\ndt = 1e-5\n", "scene.toml", {"time.steps_per_contact=20"});
+  EXPECT_EQ(s.time.dt, 0.0);
+  EXPECT_EQ(s.time.steps_per_contact, 20);
+  EXPECT_DOUBLE_EQ(derive(s).dt, derive(s).t_c / 20);
+  s = parse_scene("[time]\nsteps_per_contact = 20\n", "scene.toml", {"time.dt=1e-5"});
+  EXPECT_DOUBLE_EQ(derive(s).dt, 1e-5);
+  // dt = 0 is no choice ("derive it"): it combines with steps_per_contact.
+  s = parse_scene("[time]\ndt = 1e-5\n", "scene.toml", {"time.dt=0", "time.steps_per_contact=30"});
+  EXPECT_EQ(s.time.steps_per_contact, 30);
+  EXPECT_DOUBLE_EQ(derive(s).dt, derive(s).t_c / 30);
+  EXPECT_TRUE(contains(error_of("", {"time.dt=1e-5", "time.steps_per_contact=20"}),
+                       {"--set time.dt=1e-5 and --set time.steps_per_contact=20", "not both"}));
+}
+
+TEST(SceneOverrides, FrameSpacingFromTheCommandLineWins) {
+  Scene s = parse_scene("[output]\nevery = 100\n", "scene.toml", {"output.every_periods=2"});
+  EXPECT_EQ(s.output.every, 0);
+  EXPECT_DOUBLE_EQ(s.output.every_periods, 2.0);
+  s = parse_scene("[output]\nevery_periods = 2\n", "scene.toml", {"output.every=100"});
+  EXPECT_EQ(s.output.every, 100);
+  EXPECT_EQ(s.output.every_periods, 0.0);
+  s = parse_scene("[output]\nevery = 100\n", "scene.toml", {"output.frames_per_period=20"});
+  EXPECT_EQ(s.output.every, 0);
+  EXPECT_EQ(s.output.frames_per_period, 20);
+  s = parse_scene("[output]\nframes_per_period = 20\n", "scene.toml", {"output.every=100"});
+  EXPECT_EQ(s.output.every, 100);
+  s = parse_scene("[output]\nevery = 100\n", "scene.toml", {"output.phases=[0, 4]"});
+  EXPECT_EQ(s.output.every, 0);
+  EXPECT_EQ(s.output.phases, (std::vector<int>{0, 4}));
+  s = parse_scene("[output]\nphases = [0, 4]\nevery_periods = 1\n", "scene.toml", {"output.every=100"});
+  EXPECT_TRUE(s.output.phases.empty());
+  EXPECT_EQ(s.output.every_periods, 0.0);
+  s = parse_scene("[output]\nevery_periods = 2\n", "scene.toml", {"output.frames_per_period=20"});
+  EXPECT_EQ(s.output.every_periods, 0.0);
+  EXPECT_EQ(s.output.frames_per_period, 20);
+  s = parse_scene("[output]\nframes_per_period = 20\n", "scene.toml", {"output.every_periods=2"});
+  EXPECT_DOUBLE_EQ(s.output.every_periods, 2.0);
+  EXPECT_TRUE(contains(error_of("", {"output.every=100", "output.every_periods=2"}),
+                       {"--set output.every=100 and --set output.every_periods=2", "not both"}));
+  EXPECT_TRUE(contains(error_of("", {"output.every=100", "output.frames_per_period=20"}),
+                       {"--set output.every=100 and --set output.frames_per_period=20", "not both"}));
+  EXPECT_TRUE(contains(error_of("", {"output.phases=[1]", "output.every=100"}),
+                       {"--set output.every=100 and --set output.phases=[1]", "not both"}));
+  EXPECT_TRUE(contains(error_of("", {"output.every_periods=1", "output.frames_per_period=20"}),
+                       {"--set output.every_periods=1 and --set output.frames_per_period=20", "not both"}));
+  // Both in the file are still refused by the reader or the validation.
+  EXPECT_TRUE(contains(error_of("[output]\nevery = 100\nevery_periods = 2\n"), {"not both"}));
+}
+
+// Issue 15: particles.size_distribution and particles.polydispersity.
+TEST(SceneParse, SizeDistribution) {
+  Scene s = parse_scene("[particles]\ninit = \"random\"\nsize_distribution = \"uniform\"\npolydispersity = 0.2\n",
+                        "scene.toml");
+  EXPECT_EQ(s.particles.size_distribution, SizeDistribution::kUniform);
+  EXPECT_DOUBLE_EQ(s.particles.polydispersity, 0.2);
+  EXPECT_DOUBLE_EQ(diameter_bounds(s).first, 0.8);
+  EXPECT_DOUBLE_EQ(diameter_bounds(s).second, 1.2);
+  // dt is made for the lightest disk the distribution can give.
+  const Scene mono = parse_scene("[particles]\ninit = \"random\"\n", "scene.toml");
+  EXPECT_LT(derive(s).dt, derive(mono).dt);
+  s = parse_scene("[particles]\ninit = \"random\"\nsize_distribution = \"normal\"\npolydispersity = 0.1\n",
+                  "scene.toml");
+  EXPECT_DOUBLE_EQ(diameter_bounds(s).first, 0.7);
+  EXPECT_DOUBLE_EQ(diameter_bounds(s).second, 1.3);
+}
+
+TEST(SceneErrors, SizeDistribution) {
+  EXPECT_TRUE(contains(error_of("[particles]\ninit = \"random\"\nsize_distribution = \"gauss\"\n"),
+                       {"scene.toml:3: particles.size_distribution = \"gauss\"", "unknown value",
+                        "allowed: \"mono\", \"uniform\", \"normal\""}));
+  EXPECT_TRUE(contains(error_of("[particles]\ninit = \"crystal-a\"\nsize_distribution = \"uniform\"\npolydispersity = 0.1\n"),
+                       {"scene.toml:3: particles.size_distribution = \"uniform\"", "only for a random pour",
+                        "a lattice needs one size"}));
+  EXPECT_TRUE(contains(error_of("[particles]\ninit = \"crystal-b\"\npolydispersity = 0.1\n"),
+                       {"scene.toml:3: particles.polydispersity = 0.1", "a lattice needs one size"}));
+  EXPECT_TRUE(contains(error_of("[particles]\ninit = \"random\"\npolydispersity = 0.1\n"),
+                       {"particles.polydispersity = 0.1", "needs particles.size_distribution"}));
+  EXPECT_TRUE(contains(error_of("[particles]\ninit = \"random\"\nsize_distribution = \"uniform\"\npolydispersity = 1\n"),
+                       {"particles.polydispersity = 1", "must be < 1"}));
+  EXPECT_TRUE(contains(error_of("[particles]\ninit = \"random\"\nsize_distribution = \"normal\"\npolydispersity = 0.34\n"),
+                       {"particles.polydispersity = 0.34", "must be < 1/3"}));
+  EXPECT_TRUE(contains(error_of("[particles]\ninit = \"random\"\nsize_distribution = \"uniform\"\npolydispersity = -0.1\n"),
+                       {"particles.polydispersity = -0.1", ">= 0"}));
+  EXPECT_TRUE(contains(error_of("[particles]\ninit = \"list\"\nsize_distribution = \"normal\"\n"
+                                "[[particles.disk]]\nx = 0\nz = 0\n"),
+                       {"particles.size_distribution = \"normal\"", "a list gives each disk its diameter"}));
+}
+
+TEST(SceneParse, WallForcesKey) {
+  EXPECT_FALSE(parse_scene("", "scene.toml").measure.wall_forces);
+  EXPECT_TRUE(parse_scene("[measure]\nwall_forces = true\n", "scene.toml").measure.wall_forces);
+  EXPECT_TRUE(contains(error_of("[measure]\nwall_forces = 1\n"),
+                       {"scene.toml:2: measure.wall_forces = 1", "expected a boolean"}));
 }
 
 TEST(SceneErrors, ListStructure) {
