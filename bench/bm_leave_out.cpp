@@ -9,6 +9,9 @@
 //                    step = the force loop + the integrator, which is a few ns per disk).
 //   BM_Observers     run_scene over a quarter period from the crystal, every measure.* on
 //                    (perf_configs/observers.toml) against all off, same process, interleaved.
+//   BM_WallForces    the driven crystal's windows with measure.wall_forces on (on = 1: the wall
+//                    loop records each band's wall forces every step) against off (on = 0, the
+//                    same as BM_StepPhases): what the recording costs in the step.
 #include <benchmark/benchmark.h>
 
 #include "beds.hpp"
@@ -98,6 +101,18 @@ void BM_Observers(benchmark::State& state) {
   state.counters["bytes_per_disk"] = static_cast<double>(r.bytes) / n;
 }
 
+void BM_WallForces(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  const bool on = state.range(1) != 0;
+  const DrivenBed& bed = driven_bed(n, kCrystal);
+  auto sims = phase_sims(bed, 1, {on ? "measure.wall_forces=true" : "measure.wall_forces=false"});
+  if (sims.front()->records_wall_forces() != on) {
+    state.SkipWithError("measure.wall_forces did not reach the engine");
+    return;
+  }
+  windows(state, sims, window_steps(bed.derived), n);
+}
+
 void n_threads(benchmark::internal::Benchmark* b) {
   b->ArgNames({"N", "threads"});
   for (int n : {800, 1600}) b->Args({n, 1});
@@ -121,6 +136,14 @@ BENCHMARK(BM_GeneralSizes)
 
 BENCHMARK(BM_StaticBox)
     ->Apply(n_threads)
+    ->Iterations(kPhases)
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond)
+    ->Apply(add_min_max);
+
+BENCHMARK(BM_WallForces)
+    ->ArgNames({"N", "on"})
+    ->ArgsProduct({{800, 1600}, {0, 1}})
     ->Iterations(kPhases)
     ->UseRealTime()
     ->Unit(benchmark::kMillisecond)

@@ -80,6 +80,7 @@ void Simulation::advance_gear(std::int64_t steps) {
     ++step_;
     time_ = static_cast<double>(step_) * dt();
     evaluate_forces(time_, true);
+    if (engine_.wall_sums.on) ++engine_.wall_sums.steps;
     gear_state_.correct(p, spin, threads());
   }
 }
@@ -101,8 +102,18 @@ void Simulation::probe_disk_pass() {
                           : Kicks::kVelocityVerlet;
   with_features(friction(), false, uniform_kernel(), kicks, [&](auto f, auto i) {
     disk_pass<decltype(f), decltype(i)>(engine_, 0, bands(), b, nb,
-                                        engine_.batches[0].near_wall.data(), fault, max_d2);
+                                        engine_.batches[0].near_wall.data(), fault, max_d2, false);
   });
+}
+
+WallForceTake Simulation::take_wall_forces() noexcept {
+  WallForceTake t;
+  t.sum = engine_.wall_sums.total();
+  t.steps = engine_.wall_sums.steps;
+  const bool on = engine_.wall_sums.on;
+  engine_.wall_sums.clear();
+  engine_.wall_sums.on = on;
+  return t;
 }
 
 double Simulation::tangential_spring(std::int32_t id_a, std::int32_t id_b) const {

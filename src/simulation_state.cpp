@@ -40,6 +40,12 @@ void Simulation::save_state(EngineState& s) const {
   s.pair_checksum = list_checksum(engine_.list);
   s.integrator = StateRecord{};
   if (gear_) gear_state_.save(s.integrator);
+  if (engine_.wall_sums.on) {  // measure.wall_forces: the sums since the last sample, per band
+    std::vector<double> sums;
+    for (const auto& row : engine_.wall_sums.band) sums.insert(sums.end(), row.begin(), row.end());
+    s.integrator.put_reals("walls.band_sums", sums);
+    s.integrator.put_int("walls.steps", engine_.wall_sums.steps);
+  }
 }
 
 namespace {
@@ -83,6 +89,16 @@ void Simulation::load_state(const EngineState& s) {
   e.rebuilds = s.rebuilds;
   e.rebuilds_since_resort = s.rebuilds_since_resort;
   if (gear_) gear_state_.load(s.integrator);
+  if (e.wall_sums.on) {
+    if (!s.integrator.contains("walls.band_sums"))
+      mismatch("the scene measures wall forces but the checkpoint holds no wall-force sums");
+    const auto& sums = s.integrator.real_array("walls.band_sums");
+    if (sums.size() != e.wall_sums.band.size() * WallForceSums::kValues)
+      mismatch("wall-force sums of " + std::to_string(sums.size()) + " values");
+    for (std::size_t k = 0; k < sums.size(); ++k)
+      e.wall_sums.band[k / WallForceSums::kValues][k % WallForceSums::kValues] = sums[k];
+    e.wall_sums.steps = s.integrator.integer("walls.steps");
+  }
 
   // The list exactly as its last build made it: same positions, same storage order, same
   // cell grid. Not through Engine::rebuild, which would harvest and re-stamp the springs.

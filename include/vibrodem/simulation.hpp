@@ -74,6 +74,12 @@ class Simulation {
   void probe_pair_pass();
   void probe_disk_pass();
 
+  // measure.wall_forces: whether the steps record the wall forces, and the sums of the
+  // steps since the last take (engine/engine.hpp WallForceSums; cleared by the take). The
+  // sums are the same bits for any thread count and are kept by checkpoints.
+  bool records_wall_forces() const noexcept { return engine_.wall_sums.on; }
+  WallForceTake take_wall_forces() noexcept;
+
   void fill_snapshot(Snapshot& s) const;
   Snapshot snapshot() const;
   double kinetic_energy() const;    // translational + rotational

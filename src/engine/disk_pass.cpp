@@ -40,8 +40,10 @@ void add_cross_shares(Engine& e, int b0, int b1) noexcept {
 
 // The four walls on disk i (a wall that does not touch adds nothing); faults for a centre
 // outside the box, a position that is not finite, or an overlap beyond safety.max_overlap.
-template <class F>
-void walls_on_disk(Engine& e, std::size_t i, const BoxState& b, Fault& fault) noexcept {
+// kRecord: each wall's force on the disk is also added to its (fx, fz) in `sums`.
+template <class F, bool kRecord>
+void walls_on_disk(Engine& e, std::size_t i, const BoxState& b, Fault& fault,
+                   WallForceSums::Row& sums) noexcept {
   const double dt = e.params.dt, max_overlap = e.params.max_overlap;
   const LinearSpringDashpot wm = e.params.wall_model;
   const double* xz = e.mirrors.xz.data();
@@ -84,8 +86,16 @@ void walls_on_disk(Engine& e, std::size_t i, const BoxState& b, Fault& fault) no
     } else {
       f_n = wm.normal(geo);
     }
-    f_x += f_n * nx - f_t * nz;
-    f_z += f_n * nz + f_t * nx;
+    if constexpr (kRecord) {
+      const double cx = f_n * nx - f_t * nz, cz = f_n * nz + f_t * nx;
+      f_x += cx;
+      f_z += cz;
+      sums[static_cast<std::size_t>(2 * w)] += cx;
+      sums[static_cast<std::size_t>(2 * w + 1)] += cz;
+    } else {
+      f_x += f_n * nx - f_t * nz;
+      f_z += f_n * nz + f_t * nx;
+    }
   };
   wall(kLeft, ri - (xi - b.x_left), 1.0, 0.0, b.vz_sides);
   wall(kRight, ri - (b.x_right - xi), -1.0, 0.0, b.vz_sides);
@@ -100,18 +110,24 @@ void walls_on_disk(Engine& e, std::size_t i, const BoxState& b, Fault& fault) no
 
 // The walls for the disks of slots lo .. hi marked near one (a superset of those
 // touching). The marked disks are listed first without a branch (a branch per disk
-// mispredicts at every disk by a side wall).
-template <class F>
+// mispredicts at every disk by a side wall). kRecord (slots of one band): the step's wall
+// forces of these disks, summed in slot order, are then added to `row`.
+template <class F, bool kRecord>
 void wall_forces(Engine& e, std::size_t lo, std::size_t hi, const BoxState& b, std::int32_t* near,
-                 Fault& fault) noexcept {
+                 Fault& fault, WallForceSums::Row* row) noexcept {
   const std::uint8_t* __restrict flags = e.p.flags.data();
   std::size_t marked = 0;
   for (std::size_t i = lo; i < hi; ++i) {
     near[marked] = static_cast<std::int32_t>(i);
     marked += (flags[i] & kNearWall) != 0 ? 1 : 0;
   }
+  WallForceSums::Row step;  // written only when recording
+  if constexpr (kRecord) step.fill(0.0);
   for (std::size_t j = 0; j < marked; ++j)
-    walls_on_disk<F>(e, static_cast<std::size_t>(near[j]), b, fault);
+    walls_on_disk<F, kRecord>(e, static_cast<std::size_t>(near[j]), b, fault, step);
+  if constexpr (kRecord) {
+    for (std::size_t k = 0; k < step.size(); ++k) (*row)[k] += step[k];
+  }
 }
 
 // The kicks of policy I (Verlet: the closing half kick of this step and the opening one of
@@ -169,9 +185,15 @@ void kick_drift(Engine& e, int b0, int b1, const BoxState& next_box, double& max
 
 template <class F, class I>
 void disk_pass(Engine& e, int b0, int b1, const BoxState& box, const BoxState& next_box,
-               std::int32_t* near, Fault& fault, double& max_d2) noexcept {
+               std::int32_t* near, Fault& fault, double& max_d2, bool record_walls) noexcept {
   add_cross_shares<F>(e, b0, b1);
-  wall_forces<F>(e, e.split.begin_of(b0), e.split.begin_of(b1), box, near, fault);
+  if (record_walls) {  // measure.wall_forces: band by band, into each band's row
+    for (int band = b0; band < b1; ++band)
+      wall_forces<F, true>(e, e.split.begin_of(band), e.split.begin_of(band + 1), box, near, fault,
+                           &e.wall_sums.band[static_cast<std::size_t>(band)]);
+  } else {
+    wall_forces<F, false>(e, e.split.begin_of(b0), e.split.begin_of(b1), box, near, fault, nullptr);
+  }
   if constexpr (I::kKicks > 0) kick_drift<F, I>(e, b0, b1, next_box, max_d2);
 }
 
@@ -192,7 +214,7 @@ void mark_near_walls(Engine& e, int b0, int b1, double t) noexcept {
 #define VIBRODEM_INSTANTIATE_FOR(f, c, u, I)                                            \
   template void disk_pass<Features<f, c, u>, I>(Engine&, int, int, const BoxState&,     \
                                                 const BoxState&, std::int32_t*, Fault&, \
-                                                double&) noexcept;
+                                                double&, bool) noexcept;
 #define VIBRODEM_INSTANTIATE(f, c, u)                  \
   VIBRODEM_INSTANTIATE_FOR(f, c, u, VelocityVerlet)    \
   VIBRODEM_INSTANTIATE_FOR(f, c, u, SemiImplicitEuler) \

@@ -52,6 +52,8 @@ EngineParams params_of(const Scene& s, const Derived& derived) {
 void Engine::init(const Scene& scene, const Derived& derived, const std::vector<DiskSpec>& disks,
                   int threads, double start_time) {
   params = params_of(scene, derived);
+  wall_sums.clear();
+  wall_sums.on = scene.measure.wall_forces;
   drive = Drive::of(scene, derived);
   double r_max = 0.0;
   for (const auto& d : disks) {
@@ -119,7 +121,7 @@ Fault Engine::evaluate_forces(double time, bool commit) {
     using F = decltype(f);
     pair_pass<F>(*this, 0, split.bands, springs.clock, batches[0], fault);
     disk_pass<F, decltype(i)>(*this, 0, split.bands, box, box, batches[0].near_wall.data(), fault,
-                              unused);
+                              unused, commit && wall_sums.on);
   });
   if (params.friction && commit) springs.clock.advance();
   return fault;

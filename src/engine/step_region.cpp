@@ -73,6 +73,7 @@ std::int64_t StepRegion::run(Engine& e, std::int64_t step0, std::int64_t steps, 
     }
   });
   if (e.params.friction) e.springs.clock.advance(done);
+  if (e.wall_sums.on) e.wall_sums.steps += done;
   for (const auto& slot : slots_) {
     fault.keep_lowest(slot.pair_fault);
     fault.keep_lowest(slot.disk_fault);
@@ -179,14 +180,17 @@ template <class F, class I>
 void StepRegion::step_bands(Engine& e, Thread& th, std::int64_t s, std::int64_t steps) noexcept {
   const std::int64_t seq = s + 1;
   const bool last = s + 1 == steps, adjacent = e.split.adjacent, wait_first = th.tid > 0;
+  const bool record_walls = e.wall_sums.on;
   auto& pairs_done = pipeline_[static_cast<std::size_t>(th.tid)].pairs_done;
   double max_d2 = 0.0;
   const auto disks = [&](int b) {
     std::int32_t* near = th.batch->near_wall.data();
     if (last)
-      disk_pass<F, ForcesOnly>(e, b, b + 1, th.box, th.next_box, near, th.slot->disk_fault, max_d2);
+      disk_pass<F, ForcesOnly>(e, b, b + 1, th.box, th.next_box, near, th.slot->disk_fault, max_d2,
+                               record_walls);
     else
-      disk_pass<F, I>(e, b, b + 1, th.box, th.next_box, near, th.slot->disk_fault, max_d2);
+      disk_pass<F, I>(e, b, b + 1, th.box, th.next_box, near, th.slot->disk_fault, max_d2,
+                      record_walls);
   };
   for (int b = th.band_first; b < th.band_last; ++b) {
     pair_pass<F>(e, b, b + 1, th.clock, *th.batch, th.slot->pair_fault);

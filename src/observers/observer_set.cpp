@@ -9,7 +9,7 @@ namespace vibrodem {
 
 ObserverSet::ObserverSet(const Scene& scene, double dt, std::int64_t total_steps) {
   const Scene::Measure& m = scene.measure;
-  requested_ = m.tracers || m.temperature || m.slip || m.order;
+  requested_ = m.tracers || m.temperature || m.slip || m.order || m.wall_forces;
   schedule_ = PhaseSchedule(scene.drive.omega, scene.drive.phase, dt, m.phases_per_period,
                             m.transient_periods);
   active_ = requested_ && schedule_.valid();
@@ -30,6 +30,11 @@ ObserverSet::ObserverSet(const Scene& scene, double dt, std::int64_t total_steps
     slip_.emplace(p, periods);
   }
   if (m.order) order_.emplace(m.neighbor_cutoff, m.hex_threshold, m.square_threshold);
+  if (m.wall_forces) walls_.emplace();
+}
+
+void ObserverSet::sample_walls(const WallForceTake& t, std::int64_t step, double time) {
+  if (walls_) walls_->sample(t.sum, t.steps, step, time);
 }
 
 std::int64_t ObserverSet::next_sample_step() const noexcept {
@@ -78,6 +83,7 @@ ObservableRows ObserverSet::take_rows() {
   if (temperature_) temperature_->take_rows(rows.samples);
   if (slip_) slip_->take_rows(rows.samples);
   if (order_) order_->take_rows(rows.samples);
+  if (walls_) walls_->take_rows(rows.vectors);
   return rows;
 }
 
@@ -114,6 +120,14 @@ ObservableRows ObserverSet::finish_rows() {
     put("square_fraction", order_->square_fraction());
     put("disordered_fraction", order_->disordered_fraction());
   }
+  if (walls_ && walls_->measured_steps() > 0) {
+    for (int w = 0; w < 4; ++w) {
+      const auto mean = walls_->mean(static_cast<Wall>(w));
+      const std::string name = std::string("wall_force_") + WallForceObserver::kNames[w];
+      rows.summary.push_back({name + "_normal", mean[0]});
+      rows.summary.push_back({name + "_tangential", mean[1]});
+    }
+  }
   return rows;
 }
 
@@ -137,6 +151,18 @@ void ObserverSet::summary(nlohmann::ordered_json& j) const {
   o["disk_periods"] = value(bool(slip_), slip_ ? slip_->disk_periods() : 0);
   const bool ord = order_ && order_->samples() > 0;
   o["hexagonal_fraction"] = value(ord, ord ? order_->hexagonal_fraction() : 0.0);
+  // The mean [f_normal, f_tangential] of each wall over the steps after the first sample.
+  const bool wa = walls_ && walls_->measured_steps() > 0;
+  if (wa) {
+    nlohmann::ordered_json walls;
+    for (int w = 0; w < 4; ++w) {
+      const auto mean = walls_->mean(static_cast<Wall>(w));
+      walls[WallForceObserver::kNames[w]] = {mean[0], mean[1]};
+    }
+    o["wall_forces"] = std::move(walls);
+  } else {
+    o["wall_forces"] = null;
+  }
   // Extras, present only for the measurements that are on.
   if (tracers_) {
     o["tracer_count"] = tracers_->tracer_count();
@@ -158,6 +184,10 @@ void ObserverSet::summary(nlohmann::ordered_json& j) const {
     o["square_fraction"] = value(ord, ord ? order_->square_fraction() : 0.0);
     o["disordered_fraction"] = value(ord, ord ? order_->disordered_fraction() : 0.0);
     o["order_samples"] = order_->samples();
+  }
+  if (walls_) {
+    o["wall_force_samples"] = walls_->samples();
+    o["wall_force_steps"] = walls_->measured_steps();
   }
   if (requested_) {
     o["phases_per_period"] = schedule_.phases();

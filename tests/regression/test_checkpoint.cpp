@@ -50,6 +50,7 @@ tracers = true
 temperature = true
 slip = true
 order = true
+wall_forces = true
 phases_per_period = 6
 surface_depth = 3
 )";
@@ -61,15 +62,18 @@ fs::path temp_dir() {
   return dir;
 }
 
-// Advances sim to `until`, sampling the observers at their steps (as the run driver does).
-void drive(Simulation& sim, ObserverSet& obs, std::int64_t until) {
+// Advances sim to `until`, sampling the observers at their steps (as the run driver does);
+// the wall-force rows are appended to `walls`.
+void drive(Simulation& sim, ObserverSet& obs, std::int64_t until, std::vector<ObservableVectorSample>& walls) {
   Snapshot snap;
   while (sim.step_count() < until) {
     const std::int64_t target = std::min(until, obs.next_sample_step());
     sim.advance(target - sim.step_count());
     while (obs.next_sample_step() <= sim.step_count()) {
       sim.fill_snapshot(snap);
+      if (obs.wall_forces()) obs.sample_walls(sim.take_wall_forces(), sim.step_count(), sim.time());
       obs.sample(snap, obs.next_phase(), obs.next_cycle());
+      for (auto& row : obs.take_rows().vectors) walls.push_back(std::move(row));
     }
   }
 }
@@ -120,7 +124,8 @@ TEST_P(Resume, IsBitwiseTheUninterruptedRun) {
 
   Simulation straight(scene, make_initial_disks(scene, threads_before), threads_before);
   ObserverSet straight_obs(scene, straight.dt(), total);
-  drive(straight, straight_obs, total);
+  std::vector<ObservableVectorSample> straight_walls, resumed_walls;
+  drive(straight, straight_obs, total, straight_walls);
   ASSERT_GT(straight.rebuilds(), 3);
   ASSERT_GT(straight_obs.samples(), 10);
 
@@ -129,7 +134,7 @@ TEST_P(Resume, IsBitwiseTheUninterruptedRun) {
   {
     Simulation first(scene, make_initial_disks(scene, threads_before), threads_before);
     ObserverSet obs(scene, first.dt(), total);
-    drive(first, obs, split);
+    drive(first, obs, split, resumed_walls);
     Checkpoint c;
     c.scene_text = scene.text;
     c.scene_source = scene.source;
@@ -145,7 +150,7 @@ TEST_P(Resume, IsBitwiseTheUninterruptedRun) {
   second.load_state(c.engine);
   ObserverSet obs(again, second.dt(), total);
   obs.load_state(c.observers);
-  drive(second, obs, total);
+  drive(second, obs, total, resumed_walls);
 
   EngineState a, b;
   straight.save_state(a);
@@ -169,6 +174,17 @@ TEST_P(Resume, IsBitwiseTheUninterruptedRun) {
   EXPECT_TRUE(series["s_c"][1].is_number() && series["T_g_star"][1].is_number() &&
               series["hexagonal_fraction"][1].is_number() && series["p_s"][1].is_number());
   EXPECT_GT(ja["observables"]["disk_periods"].get<std::int64_t>(), 0);
+  // The wall-force series (issue 15): the resumed run's rows are the uninterrupted run's, bit
+  // for bit (the engine's sums since the last sample and the observer's totals are saved).
+  ASSERT_EQ(straight_walls.size(), resumed_walls.size());
+  ASSERT_GT(straight_walls.size(), 40u);
+  for (std::size_t k = 0; k < straight_walls.size(); ++k) {
+    const auto &a = straight_walls[k], &b = resumed_walls[k];
+    ASSERT_EQ(a.name, b.name);
+    ASSERT_EQ(a.step, b.step);
+    ASSERT_TRUE(same_bits(a.value, b.value)) << a.name << " at step " << a.step;
+  }
+  EXPECT_TRUE(ja["observables"]["wall_forces"]["bottom"][0].is_number());
   std::error_code ec;
   fs::remove_all(file.parent_path(), ec);
 }
@@ -193,7 +209,8 @@ class BadCheckpoint : public ::testing::Test {
     const Scene scene = parse_scene(scene_text("velocity-verlet"), "bad.toml");
     Simulation sim(scene, make_initial_disks(scene, 1), 1);
     ObserverSet obs(scene, sim.dt(), 1000);
-    drive(sim, obs, 500);
+    std::vector<ObservableVectorSample> walls;
+    drive(sim, obs, 500, walls);
     Checkpoint c;
     c.scene_text = scene.text;
     c.scene_source = scene.source;

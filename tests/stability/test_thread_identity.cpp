@@ -2,6 +2,7 @@
 // starts, one and several force bands per thread.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -134,6 +135,76 @@ TEST(ThreadIdentity, WideBoxBandsNotAdjacent) {
   }
   expect_thread_identity(s, disks, 4000, 2);
   expect_thread_identity(s, disks, 4000, 3);
+}
+
+// measure.wall_forces: the wall-force sums are the same bits with 1, 2 and 3 threads (an
+// 800-disk jolted crystal: four bands, rows summed per band, bands in order), taken every
+// 1000 steps; and recording them changes no bit of the trajectory.
+TEST(ThreadIdentity, WallForceSums) {
+  Scene s = driven(800, InitKind::kCrystalA, 2.0, 0.0);
+  Scene off = s;
+  s.measure.wall_forces = true;
+  const auto disks = make_initial_disks(s, 1);
+  Simulation one(s, disks, 1), two(s, disks, 2), three(s, disks, 3), unrecorded(off, disks, 2);
+  ASSERT_EQ(two.bands(), 4);
+  ASSERT_FALSE(unrecorded.records_wall_forces());
+  double plate = 0.0, side = 0.0;
+  for (int c = 0; c < 6; ++c) {
+    for (Simulation* sim : {&one, &two, &three, &unrecorded}) sim->advance(1000);
+    const WallForceTake a = one.take_wall_forces(), b = two.take_wall_forces(), d = three.take_wall_forces();
+    ASSERT_EQ(a.steps, 1000);
+    ASSERT_EQ(b.steps, a.steps);
+    ASSERT_EQ(d.steps, a.steps);
+    EXPECT_EQ(std::memcmp(a.sum.data(), b.sum.data(), sizeof a.sum), 0) << "1 vs 2 threads, chunk " << c;
+    EXPECT_EQ(std::memcmp(a.sum.data(), d.sum.data(), sizeof a.sum), 0) << "1 vs 3 threads, chunk " << c;
+    ASSERT_TRUE(test::snapshots_bitwise_equal(two.snapshot(), unrecorded.snapshot()))
+        << "recording the wall forces changed the trajectory, after step " << two.step_count();
+    plate = std::max(plate, std::fabs(a.sum[2 * kBottom + 1]));
+    side = std::max(side, std::fabs(a.sum[2 * kLeft]) + std::fabs(a.sum[2 * kRight + 1]));
+  }
+  EXPECT_GT(plate, 0.0);
+  EXPECT_GT(side, 0.0);
+  std::printf("  wall forces: 800 disks, 4 bands, 1/2/3 threads: identical sums over 6 x 1000 steps\n");
+}
+
+// A polydisperse random pour (issue 15): 400 disks, diameters uniform in 1 +- 0.2, each disk's
+// mass from its own size, the general kernels; falling (unsettled) into a box driven at
+// Gamma = 2, so it collides, rebuilds and lands: the same bits with 1 and 2 threads.
+TEST(ThreadIdentity, PolydisperseBed400) {
+  Scene s = driven(400, InitKind::kRandom, 2.0, 0.5);
+  s.particles.size_distribution = SizeDistribution::kUniform;
+  s.particles.polydispersity = 0.2;
+  validate_scene(s);
+  double height = 0.0;
+  const auto disks = random_pour(s, height);
+  {
+    Simulation probe(s, disks, 1);
+    ASSERT_FALSE(probe.uniform_kernel());
+    const Particles& p = probe.particles();
+    for (std::size_t k = 0; k < p.size(); ++k)
+      ASSERT_EQ(p.mass[k], disk_mass(s.particles.density, 2.0 * p.radius[k]));
+  }
+  expect_thread_identity(s, disks, 8000);
+}
+
+// A polydisperse bed of 800 disks (Gaussian sizes, sd 0.15 d, truncated at +-3 sd) runs: the
+// unsettled pour falls for 3000 steps in the driven box without a fault.
+TEST(Polydisperse, Bed800Runs) {
+  Scene s = driven(800, InitKind::kRandom, 2.0, 0.5);
+  s.particles.size_distribution = SizeDistribution::kNormal;
+  s.particles.polydispersity = 0.15;
+  validate_scene(s);
+  double height = 0.0;
+  const auto disks = random_pour(s, height);
+  ASSERT_EQ(disks.size(), 800u);
+  Simulation sim(s, disks);
+  EXPECT_FALSE(sim.uniform_kernel());
+  ASSERT_NO_THROW(sim.advance(3000));
+  const double k = sim.kinetic_energy();
+  EXPECT_TRUE(std::isfinite(k));
+  EXPECT_GT(sim.rebuilds(), 0);
+  std::printf("  800 polydisperse disks, %d bands: 3000 steps, K = %.4e, %zu contacts\n", sim.bands(), k,
+              sim.contact_count());
 }
 
 // The kernels specialised for disks of one size and mass give the general kernels' bits:

@@ -2,6 +2,7 @@
 // scene, rebuilt as the disks move.
 #pragma once
 
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <vector>
@@ -28,6 +29,38 @@ struct UniformDisk {
   static UniformDisk of(const Particles& p) noexcept;
 };
 
+// measure.wall_forces: the force of each wall on the disks, (fx, fz) per Wall, summed over the
+// time steps since the last take (Simulation::take_wall_forces). One row per band: each step a
+// band adds its disks' wall forces in slot order and then that sum to its row, and the rows
+// are added in band order when read, so the sums do not depend on the thread count. Off
+// (`on` false) the wall loop records nothing: the choice is made outside it (disk_pass).
+struct WallForceSums {
+  static constexpr int kMaxBands = 16;  // BandSplit::band_count
+  static constexpr int kValues = 8;     // fx, fz of kLeft, kRight, kBottom, kLid
+  using Row = std::array<double, kValues>;
+  bool on = false;
+  alignas(64) std::array<Row, kMaxBands> band{};  // a cache line per band's row
+  std::int64_t steps = 0;  // the steps summed
+
+  Row total() const noexcept {
+    Row sum{};
+    for (const Row& row : band)
+      for (int k = 0; k < kValues; ++k) sum[static_cast<std::size_t>(k)] += row[static_cast<std::size_t>(k)];
+    return sum;
+  }
+  void clear() noexcept {
+    for (Row& row : band) row.fill(0.0);
+    steps = 0;
+  }
+};
+
+// What Simulation::take_wall_forces hands over: the force of each wall on the bed, (fx, fz)
+// per Wall, summed over `steps` time steps.
+struct WallForceTake {
+  WallForceSums::Row sum{};
+  std::int64_t steps = 0;
+};
+
 // The scene's numbers the passes read.
 struct EngineParams {
   double dt = 0.0, gravity = 1.0, skin = 0.2, max_overlap = 0.1;
@@ -52,6 +85,7 @@ struct Engine {
   Mirrors mirrors;
   UniformDisk uniform;
   bool uniform_allowed = true;
+  WallForceSums wall_sums;
   std::vector<ContactBatch> batches;  // one per thread: its band's touching pairs of a step
   std::int64_t rebuilds = 0;
   int rebuilds_since_resort = 0;
@@ -73,7 +107,8 @@ struct Engine {
   // The band split of the current list and the batches sized for it.
   void split_bands();
   // Forces at `time` of the state in the columns, all bands on the calling thread (the
-  // general kernels); with commit the springs advance one step.
+  // general kernels); with commit the springs advance one step and the wall forces are
+  // recorded (a Gear step; wall_sums.steps is the caller's to count).
   Fault evaluate_forces(double time, bool commit);
   std::size_t bytes() const noexcept;
 };

@@ -69,7 +69,9 @@ struct EngineState {
   int threads = 0;                  // informational: threads of the run that saved it
   std::uint64_t pair_count = 0;     // neighbour list at save time
   std::uint64_t pair_checksum = 0;  // neighbor_list_checksum of its first/second
-  StateRecord integrator;           // integrator-specific columns (empty for velocity Verlet)
+  // Integrator-specific columns (none for velocity Verlet) and, with measure.wall_forces,
+  // the wall-force sums since the last sample ("walls.band_sums", "walls.steps").
+  StateRecord integrator;
 };
 
 // (StateRecord's accessors and fnv1a64 are defined in src/io/checkpoint.cpp.)

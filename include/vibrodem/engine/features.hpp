@@ -11,6 +11,9 @@ namespace vibrodem {
 //              the start-up evaluation leave them as they were);
 //   kUniform:  every disk has the same size and mass, so the kernels use those numbers
 //              instead of reading per-disk and per-pair columns (the same bits).
+// measure.wall_forces is not a feature here: it changes only the wall loop, so disk_pass picks
+// the recording or the plain loop once per band, outside it (wall_forces<F, kRecord>), and the
+// feature sets (and their instantiations) stay as they are.
 template <bool kFriction_, bool kCommit_, bool kUniform_>
 struct Features {
   static constexpr bool kFriction = kFriction_;

@@ -13,6 +13,7 @@
 #include "vibrodem/observers/slip_observer.hpp"
 #include "vibrodem/observers/temperature_observer.hpp"
 #include "vibrodem/observers/tracer_observer.hpp"
+#include "vibrodem/observers/wall_force_observer.hpp"
 #include "vibrodem/scene.hpp"
 #include "vibrodem/snapshot.hpp"
 
@@ -49,6 +50,10 @@ class ObserverSet {
   // Feeds every enabled observer; afterwards the schedule points at the sample
   // after (phase, cycle). Snapshots must come in schedule order.
   void sample(const Snapshot& s, int phase, std::int64_t cycle);
+  // measure.wall_forces: at a sample, before sample(), the wall-force sums of the steps since
+  // the previous one (Simulation::take_wall_forces) at (step, time).
+  bool wall_forces() const noexcept { return walls_.has_value(); }
+  void sample_walls(const WallForceTake& t, std::int64_t step, double time);
   // The series values of the samples taken since the last call (H5mdWriter::write_observables
   // stores them); a caller without an output need not call it.
   ObservableRows take_rows();
@@ -67,6 +72,7 @@ class ObserverSet {
   const TemperatureObserver* temperature() const noexcept { return temperature_ ? &*temperature_ : nullptr; }
   const SlipObserver* slip() const noexcept { return slip_ ? &*slip_ : nullptr; }
   const OrderObserver* order() const noexcept { return order_ ? &*order_ : nullptr; }
+  const WallForceObserver* walls() const noexcept { return walls_ ? &*walls_ : nullptr; }
 
   // Checkpoint: the schedule position and every enabled observer's accumulators
   // (src/observers/observer_state.cpp). load_state needs a set built from the same scene.
@@ -84,6 +90,7 @@ class ObserverSet {
   std::optional<TemperatureObserver> temperature_;
   std::optional<SlipObserver> slip_;
   std::optional<OrderObserver> order_;
+  std::optional<WallForceObserver> walls_;
   PeriodSeries series_;
 };
 
