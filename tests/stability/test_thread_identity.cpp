@@ -169,14 +169,19 @@ TEST(ThreadIdentity, WallForceSums) {
 
 // A polydisperse random pour (issue 15): 400 disks, diameters uniform in 1 +- 0.2, each disk's
 // mass from its own size, the general kernels; falling (unsettled) into a box driven at
-// Gamma = 2, so it collides, rebuilds and lands: the same bits with 1 and 2 threads.
+// Gamma = 2, stirred (speeds of about 2), so it collides and rebuilds at once: the same bits
+// with 1 and 2 threads over 16000 steps.
 TEST(ThreadIdentity, PolydisperseBed400) {
   Scene s = driven(400, InitKind::kRandom, 2.0, 0.5);
   s.particles.size_distribution = SizeDistribution::kUniform;
   s.particles.polydispersity = 0.2;
   validate_scene(s);
   double height = 0.0;
-  const auto disks = random_pour(s, height);
+  auto disks = random_pour(s, height);
+  for (std::size_t i = 0; i < disks.size(); ++i) {  // stirred, so disks collide at once
+    disks[i].vx = 2.0 * std::sin(1.7 * static_cast<double>(i));
+    disks[i].vz = 2.0 * std::cos(2.3 * static_cast<double>(i));
+  }
   {
     Simulation probe(s, disks, 1);
     ASSERT_FALSE(probe.uniform_kernel());
@@ -184,27 +189,32 @@ TEST(ThreadIdentity, PolydisperseBed400) {
     for (std::size_t k = 0; k < p.size(); ++k)
       ASSERT_EQ(p.mass[k], disk_mass(s.particles.density, 2.0 * p.radius[k]));
   }
-  expect_thread_identity(s, disks, 8000);
+  expect_thread_identity(s, disks, 16000);
 }
 
 // A polydisperse bed of 800 disks (Gaussian sizes, sd 0.15 d, truncated at +-3 sd) runs: the
-// unsettled pour falls for 3000 steps in the driven box without a fault.
+// unsettled pour, stirred to speeds of about 2, runs 6000 steps in the driven box without a
+// fault, colliding and rebuilding its list.
 TEST(Polydisperse, Bed800Runs) {
   Scene s = driven(800, InitKind::kRandom, 2.0, 0.5);
   s.particles.size_distribution = SizeDistribution::kNormal;
   s.particles.polydispersity = 0.15;
   validate_scene(s);
   double height = 0.0;
-  const auto disks = random_pour(s, height);
+  auto disks = random_pour(s, height);
   ASSERT_EQ(disks.size(), 800u);
+  for (std::size_t i = 0; i < disks.size(); ++i) {
+    disks[i].vx = 2.0 * std::sin(1.7 * static_cast<double>(i));
+    disks[i].vz = 2.0 * std::cos(2.3 * static_cast<double>(i));
+  }
   Simulation sim(s, disks);
   EXPECT_FALSE(sim.uniform_kernel());
-  ASSERT_NO_THROW(sim.advance(3000));
+  ASSERT_NO_THROW(sim.advance(6000));
   const double k = sim.kinetic_energy();
   EXPECT_TRUE(std::isfinite(k));
   EXPECT_GT(sim.rebuilds(), 0);
-  std::printf("  800 polydisperse disks, %d bands: 3000 steps, K = %.4e, %zu contacts\n", sim.bands(), k,
-              sim.contact_count());
+  std::printf("  800 polydisperse disks, %d bands: 6000 steps, %lld rebuilds, K = %.4e, %zu contacts\n",
+              sim.bands(), static_cast<long long>(sim.rebuilds()), k, sim.contact_count());
 }
 
 // The kernels specialised for disks of one size and mass give the general kernels' bits:
