@@ -27,6 +27,7 @@ tracers = true
 temperature = true
 slip = true
 order = true
+wall_forces = true             # the walls' forces, whose sums since the last sample are checkpointed
 phases_per_period = 8
 surface_depth = 3              # a bulk in this 10-layer bed, so the slips are resumed too
 [checkpoint]
@@ -117,6 +118,15 @@ assert all(len(s[k]) == n for k in ["time", "p_s", "s_c", "T_g_star", "hexagonal
 assert all(v is not None for k in ["s_c", "T_g_star", "hexagonal_fraction"] for v in s[k][:3]), s
 assert all(v is not None for v in s["p_s"][:2]), s["p_s"]
 assert isinstance(o["slips_total"], int) and o["disk_periods"] > 0, o
+w = o["wall_forces"]
+assert set(w) == {"left", "right", "bottom", "lid"} and w["bottom"][0] > 0, w
+PY
+"$py" - run.h5 <<'PY' || fail "wall-force series of the resumed run"
+import sys, h5py
+with h5py.File(sys.argv[1]) as f:
+    for wall in ["left", "right", "bottom", "lid"]:
+        g = f[f"observables/walls/{wall}/force"]
+        assert g["value"].shape[1] == 2 and g["value"].shape[0] == g["step"].shape[0] >= 16, g["value"].shape
 PY
 
 # Resuming into a new file: it starts at the resume step and ends like the straight run.
