@@ -195,7 +195,8 @@ void RunLoop::observe(bool snapshot_current) {
   while (observers.next_sample_step() <= sim_->step_count()) {
     if (!snapshot_current) sim_->fill_snapshot(snap_);
     snapshot_current = true;
-    if (observers.wall_forces()) observers.sample_walls(sim_->take_wall_forces(), sim_->step_count(), sim_->time());
+    if (observers.wall_forces())
+      observers.sample_walls(sim_->take_wall_forces(), sim_->step_count(), sim_->time());
     observers.sample(snap_, observers.next_phase(), observers.next_cycle());
     if (writer_) writer_->write_observables(observers.take_rows());
   }

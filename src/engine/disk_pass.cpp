@@ -211,10 +211,10 @@ void mark_near_walls(Engine& e, int b0, int b1, double t) noexcept {
   }
 }
 
-#define VIBRODEM_INSTANTIATE_FOR(f, c, u, I)                                            \
-  template void disk_pass<Features<f, c, u>, I>(Engine&, int, int, const BoxState&,     \
-                                                const BoxState&, std::int32_t*, Fault&, \
-                                                double&, bool) noexcept;
+#define VIBRODEM_INSTANTIATE_FOR(f, c, u, I)                                                     \
+  template void disk_pass<Features<f, c, u>, I>(Engine&, int, int, const BoxState&,              \
+                                                const BoxState&, std::int32_t*, Fault&, double&, \
+                                                bool) noexcept;
 #define VIBRODEM_INSTANTIATE(f, c, u)                  \
   VIBRODEM_INSTANTIATE_FOR(f, c, u, VelocityVerlet)    \
   VIBRODEM_INSTANTIATE_FOR(f, c, u, SemiImplicitEuler) \

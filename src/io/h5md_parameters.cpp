@@ -58,7 +58,8 @@ void write_scene_attributes(const SeriesFile& f, hid_t params, const Scene& scen
   const std::uint64_t seed = scene.particles.seed;
   f.attr_numeric(g, "seed", H5T_STD_U64LE, H5T_NATIVE_UINT64, &seed, 1, false, pv);
   f.attr_double(g, "jitter", scene.particles.jitter, pv);
-  f.attr_string(g, "size_distribution", size_distribution_name(scene.particles.size_distribution), pv);
+  f.attr_string(g, "size_distribution", size_distribution_name(scene.particles.size_distribution),
+                pv);
   f.attr_double(g, "polydispersity", scene.particles.polydispersity, pv);
 }
 

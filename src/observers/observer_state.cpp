@@ -193,8 +193,8 @@ void ObserverSet::save_state(StateRecord& r) const {
   r.put_int("set.samples", samples_);
   r.put_int("set.last_step", last_step_);
   r.put(("set.last_time"), last_time_);
-  r.put_int("set.observers", (tracers_ ? 1 : 0) | (temperature_ ? 2 : 0) | (slip_ ? 4 : 0) | (order_ ? 8 : 0) |
-                                 (walls_ ? 16 : 0));
+  r.put_int("set.observers", (tracers_ ? 1 : 0) | (temperature_ ? 2 : 0) | (slip_ ? 4 : 0) |
+                                 (order_ ? 8 : 0) | (walls_ ? 16 : 0));
   if (tracers_) tracers_->save_state(r, "tracers.");
   if (temperature_) temperature_->save_state(r, "temperature.");
   if (slip_) slip_->save_state(r, "slip.");
@@ -204,8 +204,8 @@ void ObserverSet::save_state(StateRecord& r) const {
 }
 
 void ObserverSet::load_state(const StateRecord& r) {
-  const std::int64_t mine =
-      (tracers_ ? 1 : 0) | (temperature_ ? 2 : 0) | (slip_ ? 4 : 0) | (order_ ? 8 : 0) | (walls_ ? 16 : 0);
+  const std::int64_t mine = (tracers_ ? 1 : 0) | (temperature_ ? 2 : 0) | (slip_ ? 4 : 0) |
+                            (order_ ? 8 : 0) | (walls_ ? 16 : 0);
   if (r.integer("set.active") != (active_ ? 1 : 0) || r.integer("set.observers") != mine)
     throw CheckpointError("observers: the checkpoint's measurements differ from the scene's");
   next_phase_ = static_cast<int>(r.integer("set.next_phase"));

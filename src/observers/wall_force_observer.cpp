@@ -1,4 +1,5 @@
-// WallForceObserver: rows and summary of the wall forces (include/vibrodem/observers/wall_force_observer.hpp).
+// WallForceObserver: rows and summary of the wall forces
+// (include/vibrodem/observers/wall_force_observer.hpp).
 #include "vibrodem/observers/wall_force_observer.hpp"
 
 #include "vibrodem/io/checkpoint.hpp"

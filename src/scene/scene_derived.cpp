@@ -27,9 +27,9 @@ std::pair<double, double> diameter_bounds(const Scene& s) {
   const Scene::Particles& p = s.particles;
   const double d = p.diameter, w = p.polydispersity;
   if (p.init == InitKind::kList && !p.disks.empty()) {
-    auto [lo, hi] = std::minmax_element(p.disks.begin(), p.disks.end(), [](const DiskSpec& a, const DiskSpec& b) {
-      return a.diameter < b.diameter;
-    });
+    auto [lo, hi] = std::minmax_element(
+        p.disks.begin(), p.disks.end(),
+        [](const DiskSpec& a, const DiskSpec& b) { return a.diameter < b.diameter; });
     return {lo->diameter, hi->diameter};
   }
   if (p.init == InitKind::kRandom && p.size_distribution == SizeDistribution::kUniform)

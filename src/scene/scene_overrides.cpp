@@ -67,7 +67,8 @@ constexpr Exclusive kExclusive[] = {
 };
 
 // The last --set of `key`, or nullptr.
-const std::pair<std::string, std::string>* last_override(const Overrides& overrides, const std::string& key) {
+const std::pair<std::string, std::string>* last_override(const Overrides& overrides,
+                                                         const std::string& key) {
   for (auto it = overrides.rbegin(); it != overrides.rend(); ++it)
     if (it->first == key) return &*it;
   return nullptr;

@@ -91,9 +91,11 @@ void check_sizes(const Scene& s, const Checker& c) {
     const std::string why =
         p.init == InitKind::kList
             ? "a list gives each disk its diameter ([[particles.disk]] diameter)"
-            : std::string("a lattice needs one size (particles.init = \"") + init_name(p.init).scene +
+            : std::string("a lattice needs one size (particles.init = \"") +
+                  init_name(p.init).scene +
                   "\"); use particles.init = \"random\" for a polydisperse bed";
-    if (!mono) fail(c.where().at("particles.size_distribution", dist), "only for a random pour: " + why);
+    if (!mono)
+      fail(c.where().at("particles.size_distribution", dist), "only for a random pour: " + why);
     c.require(false, "particles.polydispersity", w, "only for a random pour: " + why);
   }
   if (mono) {

@@ -40,8 +40,11 @@ TEST(WallForces, PlateCarriesTheWeightOfABedAtRest) {
   Simulation sim(s, disks, 1);
   ASSERT_TRUE(sim.records_wall_forces());
   double weight = 0.0;
-  for (std::size_t i = 0; i < sim.particles().size(); ++i) weight += sim.particles().mass[i] * s.gravity;
-  const auto steps_of = [&](double t) { return static_cast<std::int64_t>(std::llround(t / sim.dt())); };
+  for (std::size_t i = 0; i < sim.particles().size(); ++i)
+    weight += sim.particles().mass[i] * s.gravity;
+  const auto steps_of = [&](double t) {
+    return static_cast<std::int64_t>(std::llround(t / sim.dt()));
+  };
   sim.advance(steps_of(2.0));
   sim.take_wall_forces();  // the settling is not measured
   const std::int64_t window = steps_of(1.0);
@@ -50,10 +53,11 @@ TEST(WallForces, PlateCarriesTheWeightOfABedAtRest) {
   ASSERT_EQ(t.steps, window);
   const auto plate = mean_force(t, kBottom);
   const double err = plate[0] / weight - 1;
-  std::printf("  bed at rest: plate normal %.12f, weight %.1f (%+.3e rel), plate tangential %.3e, left %.3e, "
-              "right %.3e, lid %.3e\n",
-              plate[0], weight, err, plate[1], mean_force(t, kLeft)[0], mean_force(t, kRight)[0],
-              mean_force(t, kLid)[0]);
+  std::printf(
+      "  bed at rest: plate normal %.12f, weight %.1f (%+.3e rel), tangential %.3e, "
+      "left %.3e, right %.3e, lid %.3e\n",
+      plate[0], weight, err, plate[1], mean_force(t, kLeft)[0], mean_force(t, kRight)[0],
+      mean_force(t, kLid)[0]);
   EXPECT_NEAR(err, 0.0, 1e-6);
   for (Wall w : {kLeft, kRight, kBottom, kLid}) EXPECT_EQ(mean_force(t, w)[1], 0.0);
   EXPECT_EQ(mean_force(t, kLid)[0], 0.0);
@@ -86,7 +90,8 @@ TEST_P(WallImpulse, PlateForceIntegratesToTheMomentumChange) {
   const WallForceTake t = sim.take_wall_forces();
   const double jz = t.sum[2 * kBottom + 1] * sim.dt(), jx = t.sum[2 * kBottom] * sim.dt();
   std::printf("  bounce: impulse (%.15f, %.15f), m dv (%.15f, %.15f); errors %.3e, %.3e\n", jx, jz,
-              m * (vx_out - vx_in), m * (vz_out - vz_in), jx - m * (vx_out - vx_in), jz - m * (vz_out - vz_in));
+              m * (vx_out - vx_in), m * (vz_out - vz_in), jx - m * (vx_out - vx_in),
+              jz - m * (vz_out - vz_in));
   EXPECT_NE(vx_out, vx_in) << "friction should act";
   EXPECT_NEAR(jz, m * (vz_out - vz_in), 1e-12);
   EXPECT_NEAR(jx, m * (vx_out - vx_in), 1e-12);
@@ -95,7 +100,8 @@ TEST_P(WallImpulse, PlateForceIntegratesToTheMomentumChange) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Integrators, WallImpulse,
-                         ::testing::Values(IntegratorKind::kVelocityVerlet, IntegratorKind::kSemiImplicitEuler));
+                         ::testing::Values(IntegratorKind::kVelocityVerlet,
+                                           IntegratorKind::kSemiImplicitEuler));
 
 }  // namespace
 }  // namespace vibrodem

@@ -42,7 +42,8 @@ width = 10.0
 [time]
 periods = 3
 steps_per_contact = 12
-integrator = ")" + integrator + R"("
+integrator = ")" +
+         integrator + R"("
 [neighbor]
 resort_every = 2
 [measure]
@@ -64,7 +65,8 @@ fs::path temp_dir() {
 
 // Advances sim to `until`, sampling the observers at their steps (as the run driver does);
 // the wall-force rows are appended to `walls`.
-void drive(Simulation& sim, ObserverSet& obs, std::int64_t until, std::vector<ObservableVectorSample>& walls) {
+void drive(Simulation& sim, ObserverSet& obs, std::int64_t until,
+           std::vector<ObservableVectorSample>& walls) {
   Snapshot snap;
   while (sim.step_count() < until) {
     const std::int64_t target = std::min(until, obs.next_sample_step());

@@ -151,12 +151,15 @@ TEST(ThreadIdentity, WallForceSums) {
   double plate = 0.0, side = 0.0;
   for (int c = 0; c < 6; ++c) {
     for (Simulation* sim : {&one, &two, &three, &unrecorded}) sim->advance(1000);
-    const WallForceTake a = one.take_wall_forces(), b = two.take_wall_forces(), d = three.take_wall_forces();
+    const WallForceTake a = one.take_wall_forces(), b = two.take_wall_forces(),
+                        d = three.take_wall_forces();
     ASSERT_EQ(a.steps, 1000);
     ASSERT_EQ(b.steps, a.steps);
     ASSERT_EQ(d.steps, a.steps);
-    EXPECT_EQ(std::memcmp(a.sum.data(), b.sum.data(), sizeof a.sum), 0) << "1 vs 2 threads, chunk " << c;
-    EXPECT_EQ(std::memcmp(a.sum.data(), d.sum.data(), sizeof a.sum), 0) << "1 vs 3 threads, chunk " << c;
+    EXPECT_EQ(std::memcmp(a.sum.data(), b.sum.data(), sizeof a.sum), 0)
+        << "1 vs 2 threads, chunk " << c;
+    EXPECT_EQ(std::memcmp(a.sum.data(), d.sum.data(), sizeof a.sum), 0)
+        << "1 vs 3 threads, chunk " << c;
     ASSERT_TRUE(test::snapshots_bitwise_equal(two.snapshot(), unrecorded.snapshot()))
         << "recording the wall forces changed the trajectory, after step " << two.step_count();
     plate = std::max(plate, std::fabs(a.sum[2 * kBottom + 1]));
@@ -164,7 +167,8 @@ TEST(ThreadIdentity, WallForceSums) {
   }
   EXPECT_GT(plate, 0.0);
   EXPECT_GT(side, 0.0);
-  std::printf("  wall forces: 800 disks, 4 bands, 1/2/3 threads: identical sums over 6 x 1000 steps\n");
+  std::printf(
+      "  wall forces: 800 disks, 4 bands, 1/2/3 threads: identical sums over 6 x 1000 steps\n");
 }
 
 // A polydisperse random pour (issue 15): 400 disks, diameters uniform in 1 +- 0.2, each disk's
@@ -213,8 +217,9 @@ TEST(Polydisperse, Bed800Runs) {
   const double k = sim.kinetic_energy();
   EXPECT_TRUE(std::isfinite(k));
   EXPECT_GT(sim.rebuilds(), 0);
-  std::printf("  800 polydisperse disks, %d bands: 6000 steps, %lld rebuilds, K = %.4e, %zu contacts\n",
-              sim.bands(), static_cast<long long>(sim.rebuilds()), k, sim.contact_count());
+  std::printf(
+      "  800 polydisperse disks, %d bands: 6000 steps, %lld rebuilds, K = %.4e, %zu contacts\n",
+      sim.bands(), static_cast<long long>(sim.rebuilds()), k, sim.contact_count());
 }
 
 // The kernels specialised for disks of one size and mass give the general kernels' bits:

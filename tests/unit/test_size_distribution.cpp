@@ -19,10 +19,11 @@ namespace vibrodem {
 namespace {
 
 Scene pour_scene(const std::string& distribution, double w, std::uint64_t seed, int count = 2000) {
-  return parse_scene("[box]\nwidth = 40.0\nheight = 300.0\n[particles]\ninit = \"random\"\ncount = " +
-                         std::to_string(count) + "\nsize_distribution = \"" + distribution +
-                         "\"\npolydispersity = " + std::to_string(w) + "\nseed = " + std::to_string(seed) + "\n",
-                     "pour.toml");
+  return parse_scene(
+      "[box]\nwidth = 40.0\nheight = 300.0\n[particles]\ninit = \"random\"\ncount = " +
+          std::to_string(count) + "\nsize_distribution = \"" + distribution +
+          "\"\npolydispersity = " + std::to_string(w) + "\nseed = " + std::to_string(seed) + "\n",
+      "pour.toml");
 }
 
 std::vector<double> diameters(const Scene& s) {
@@ -71,9 +72,12 @@ TEST(SizeDistribution, UniformPourMatchesTheDistribution) {
   ASSERT_EQ(d.size(), 2000u);
   const Moments m = moments(d);
   const double sd = w / std::sqrt(3.0), n = static_cast<double>(d.size());
-  const double ks = ks_distance(d, [&](double x) { return std::clamp((x - (1 - w)) / (2 * w), 0.0, 1.0); });
-  std::printf("  uniform w = %.2f: mean %.5f (expected 1, sigma_mean %.5f), sd %.5f (expected %.5f), "
-              "range [%.4f, %.4f], KS %.4f\n", w, m.mean, sd / std::sqrt(n), m.sd, sd, m.lo, m.hi, ks);
+  const double ks =
+      ks_distance(d, [&](double x) { return std::clamp((x - (1 - w)) / (2 * w), 0.0, 1.0); });
+  std::printf(
+      "  uniform w = %.2f: mean %.5f (expected 1, sigma_mean %.5f), sd %.5f (expected %.5f), "
+      "range [%.4f, %.4f], KS %.4f\n",
+      w, m.mean, sd / std::sqrt(n), m.sd, sd, m.lo, m.hi, ks);
   EXPECT_NEAR(m.mean, 1.0, 4 * sd / std::sqrt(n));
   EXPECT_NEAR(m.sd / sd, 1.0, 0.06);
   EXPECT_GE(m.lo, 1 - w);
@@ -92,8 +96,10 @@ TEST(SizeDistribution, NormalPourMatchesTheTruncatedDistribution) {
   const double ks = ks_distance(d, [&](double x) {
     return std::clamp((phi((x - 1) / w) - phi(-3)) / (phi(3) - phi(-3)), 0.0, 1.0);
   });
-  std::printf("  normal w = %.2f: mean %.5f (sigma_mean %.5f), sd %.5f (expected %.5f), range [%.4f, %.4f], "
-              "KS %.4f\n", w, m.mean, sd / std::sqrt(n), m.sd, sd, m.lo, m.hi, ks);
+  std::printf(
+      "  normal w = %.2f: mean %.5f (sigma_mean %.5f), sd %.5f (expected %.5f), "
+      "range [%.4f, %.4f], KS %.4f\n",
+      w, m.mean, sd / std::sqrt(n), m.sd, sd, m.lo, m.hi, ks);
   EXPECT_NEAR(m.mean, 1.0, 4 * sd / std::sqrt(n));
   EXPECT_NEAR(m.sd / sd, 1.0, 0.06);
   EXPECT_GE(m.lo, 1 - 3 * w);
@@ -105,7 +111,8 @@ TEST(SizeDistribution, SeededAndMonoUnchanged) {
   for (const char* dist : {"uniform", "normal"}) {
     const auto a = diameters(pour_scene(dist, 0.15, 3, 300));
     EXPECT_EQ(a, diameters(pour_scene(dist, 0.15, 3, 300))) << dist << ": same seed, same sizes";
-    EXPECT_NE(a, diameters(pour_scene(dist, 0.15, 4, 300))) << dist << ": another seed, other sizes";
+    EXPECT_NE(a, diameters(pour_scene(dist, 0.15, 4, 300)))
+        << dist << ": another seed, other sizes";
   }
   // "mono" draws no size: every disk particles.diameter.
   for (double d : diameters(pour_scene("mono", 0.0, 3, 300))) EXPECT_EQ(d, 1.0);
@@ -122,12 +129,15 @@ TEST(SizeDistribution, SeededAndMonoUnchanged) {
 // box.width and particles.polydispersity as grid keys of a sweep: every point's scene gets them.
 TEST(SizeDistribution, SweepGridKeys) {
   namespace fs = std::filesystem;
-  const fs::path dir = fs::temp_directory_path() / ("vibrodem_poly_sweep_" + std::to_string(::getpid()));
+  const fs::path dir =
+      fs::temp_directory_path() / ("vibrodem_poly_sweep_" + std::to_string(::getpid()));
   fs::create_directories(dir);
-  std::ofstream(dir / "base.toml") << "[particles]\ninit = \"random\"\ncount = 100\nsize_distribution = "
-                                      "\"uniform\"\n[time]\nperiods = 1\n";
-  std::ofstream(dir / "sweep.toml") << "base = \"base.toml\"\noutput = \"out\"\n[grid]\n\"box.width\" = [16.0, 24.0]\n"
-                                       "\"particles.polydispersity\" = [0.1, 0.25]\n";
+  std::ofstream(dir / "base.toml")
+      << "[particles]\ninit = \"random\"\ncount = 100\nsize_distribution = "
+         "\"uniform\"\n[time]\nperiods = 1\n";
+  std::ofstream(dir / "sweep.toml")
+      << "base = \"base.toml\"\noutput = \"out\"\n[grid]\n\"box.width\" = [16.0, 24.0]\n"
+         "\"particles.polydispersity\" = [0.1, 0.25]\n";
   const Sweep sweep = load_sweep((dir / "sweep.toml").string());
   ASSERT_EQ(sweep.points.size(), 4u);
   std::vector<std::pair<double, double>> seen;
@@ -136,7 +146,8 @@ TEST(SizeDistribution, SweepGridKeys) {
     seen.emplace_back(s.box.width, s.particles.polydispersity);
     EXPECT_EQ(s.particles.size_distribution, SizeDistribution::kUniform);
   }
-  const std::vector<std::pair<double, double>> expected = {{16, 0.1}, {16, 0.25}, {24, 0.1}, {24, 0.25}};
+  const std::vector<std::pair<double, double>> expected = {
+      {16, 0.1}, {16, 0.25}, {24, 0.1}, {24, 0.25}};
   EXPECT_EQ(seen, expected);
   std::error_code ec;
   fs::remove_all(dir, ec);

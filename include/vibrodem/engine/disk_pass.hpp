@@ -14,10 +14,10 @@ namespace vibrodem {
 //                     the displacement since the list build (largest into max_d2) and the
 //                     wall marks for the next step (box `next_box`).
 // With record_walls each band's wall forces are added to e.wall_sums.band[b] (the choice is
-// made once, outside the wall loop). Only the disk's own thread writes the disk. Positions, velocities and spins are read and
-// written in e.mirrors. near: room for one slot per disk of the bands, plus one.
-// Instantiated for VIBRODEM_FEATURE_SETS and the three policies of engine/integrator.hpp;
-// call it through with_features.
+// made once, outside the wall loop). Only the disk's own thread writes the disk. Positions,
+// velocities and spins are read and written in e.mirrors. near: room for one slot per disk of the
+// bands, plus one. Instantiated for VIBRODEM_FEATURE_SETS and the three policies of
+// engine/integrator.hpp; call it through with_features.
 template <class F, class I>
 void disk_pass(Engine& e, int b0, int b1, const BoxState& box, const BoxState& next_box,
                std::int32_t* near, Fault& fault, double& max_d2, bool record_walls) noexcept;

@@ -40,12 +40,13 @@ struct WallForceSums {
   using Row = std::array<double, kValues>;
   bool on = false;
   alignas(64) std::array<Row, kMaxBands> band{};  // a cache line per band's row
-  std::int64_t steps = 0;  // the steps summed
+  std::int64_t steps = 0;                         // the steps summed
 
   Row total() const noexcept {
     Row sum{};
     for (const Row& row : band)
-      for (int k = 0; k < kValues; ++k) sum[static_cast<std::size_t>(k)] += row[static_cast<std::size_t>(k)];
+      for (int k = 0; k < kValues; ++k)
+        sum[static_cast<std::size_t>(k)] += row[static_cast<std::size_t>(k)];
     return sum;
   }
   void clear() noexcept {

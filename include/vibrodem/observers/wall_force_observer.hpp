@@ -38,7 +38,9 @@ class WallForceObserver {
   // The mean [f_normal, f_tangential] of wall w over measured_steps() (0 without any).
   std::array<double, 2> mean(Wall w) const noexcept;
   // The last row's [f_normal, f_tangential] of wall w.
-  const std::array<double, 2>& last(Wall w) const noexcept { return last_[static_cast<std::size_t>(w)]; }
+  const std::array<double, 2>& last(Wall w) const noexcept {
+    return last_[static_cast<std::size_t>(w)];
+  }
 
   void save_state(StateRecord& r, const std::string& prefix) const;
   void load_state(const StateRecord& r, const std::string& prefix);
