@@ -27,8 +27,9 @@ struct ContactBatch {
   std::vector<double> px, pz, ta, tc, spring_new, overlap;
   // 1 where the contact has an event of contact.onset = "touch" in this step (it starts or
   // ends, or its Coulomb cone closes): stage 2 evaluates those once more with the event
-  // rules (src/engine/pair_pass.cpp). Bytes, so that eight contacts are read as one word.
-  std::vector<std::uint8_t> event;
+  // rules (src/engine/pair_pass.cpp). As wide as a double: a narrower column would make
+  // the compiler vectorise the contact law 64 (bytes) contacts at a time, spilling.
+  std::vector<std::int64_t> event;
   std::vector<std::int32_t> event_list;  // the marked contacts, in order (stage 2)
   // The result columns as plain pointers: T = double to write them (stage 2), const double
   // to read them (stage 3).
@@ -65,7 +66,7 @@ struct ContactBatch {
     event.resize(pairs + 2 * kLanes);
   }
   std::size_t bytes() const noexcept {
-    return touch.capacity() + event.capacity() +
+    return touch.capacity() + event.capacity() * sizeof(std::int64_t) +
            (pair.capacity() * 4 + near_wall.capacity()) * sizeof(std::int32_t) +
            rx.capacity() * 16 * sizeof(double);
   }

@@ -66,7 +66,7 @@ class SweepRunner {
   CostModel model_;
   SweepPrediction predicted_;            // every point, this session's jobs and threads
   double pending_makespan_ = 0.0;        // predicted wall time of the points to run
-  double actual_ok_ = 0.0, predicted_ok_ = 0.0;  // finished ok points of this session
+  double actual_ok_ = 0.0, predicted_ok_ = 0.0;  // points of this session run whole and ok
 };
 
 SweepRunner::SweepRunner(const Sweep& sweep, const SweepOptions& options)
@@ -178,7 +178,7 @@ void SweepRunner::collect(pid_t pid, int status) {
   const bool ok = end == driver::PointEnd::ok;
   if (end == driver::PointEnd::failed) ++report_.failed;
   if (end == driver::PointEnd::interrupted) ++report_.interrupted;
-  if (ok) {
+  if (ok && !r.attempt.resumed) {  // a continued point's elapsed time is only its last part
     actual_ok_ += elapsed;
     predicted_ok_ += predicted_.seconds[r.point->index];
   }

@@ -112,7 +112,9 @@ void print_sweep_status(const std::string& dir_text, const SweepStatusOptions& o
     std::string note;
     if (summary.is_object() && summary.value("completed", false) == true) {
       s.state = State::kDone;
-      if (st.is_object() && st.contains("elapsed_seconds"))
+      // A point continued from a checkpoint timed only its last attempt: not a measure of
+      // the model (left out of the ratio below).
+      if (st.is_object() && st.contains("elapsed_seconds") && !st.value("resumed", false))
         s.actual = st.value("elapsed_seconds", -1.0);
     } else if (fs::exists(pd / "running.json", ec) && alive(running, note)) {
       s.state = State::kRunning;

@@ -30,14 +30,49 @@ void start_band(Engine& e, std::size_t lo, std::size_t hi, std::size_t cross_lo,
   }
 }
 
+// The batch's input columns (stage 1's gather) for the contact law.
+struct BatchInputs {
+  const double* __restrict rx;
+  const double* __restrict rz;
+  const double* __restrict d;
+  const double* __restrict m_eff;
+  const double* __restrict r_a;
+  const double* __restrict r_c;
+  const double* __restrict spring;
+  const double* __restrict dvx;
+  const double* __restrict dvz;
+  const double* __restrict spin;
+
+  explicit BatchInputs(const ContactBatch& b) noexcept
+      : rx(b.rx.data()), rz(b.rz.data()), d(b.d.data()), m_eff(b.m_eff.data()),
+        r_a(b.r_a.data()), r_c(b.r_c.data()), spring(b.spring.data()), dvx(b.dvx.data()),
+        dvz(b.dvz.data()), spin(b.spin.data()) {}
+
+  // Contact j's geometry and kinematics (v_t with friction only).
+  template <class F>
+  ContactGeometry geometry(const UniformDisk& u, std::size_t j) const noexcept {
+    const double x = rx[j], z = rz[j], dj = F::kUniform ? u.d : d[j];
+    const double r = std::sqrt(x * x + z * z), inv_r = 1.0 / r;
+    ContactGeometry geo;
+    geo.nx = x * inv_r;
+    geo.nz = z * inv_r;
+    geo.delta = dj - r;
+    const double vx = dvx[j], vz = dvz[j];
+    geo.v_n = vx * geo.nx + vz * geo.nz;
+    geo.m_eff = F::kUniform ? u.m_eff : m_eff[j];
+    geo.v_t = F::kFriction ? -vx * geo.nz + vz * geo.nx - spin[j] : 0.0;
+    return geo;
+  }
+};
+
 // Stage 2: the contact law, lane-parallel over the batch's contiguous columns 0 .. m_pad
 // (no branches, no stores to the disks), into the per-contact results. Returns the largest
 // overlap that breaks safety.max_overlap (0 if none).
 // The contacts of stage 2 marked with an event of the touch onset (a few per cent of a
 // step's contacts: those that start or end, or whose cone closes; `events` of them),
 // evaluated once more with the touch law; the normal force and the overlap are the same.
-// The marks are read eight at a time (a word of bytes: a run of contacts without an event
-// costs one test, and the scan stops at the last event) into a list of the marked contacts,
+// The marks are tested eight at a time (a run of eight contacts without an event costs one
+// vector test, and the scan stops at the last event) into a list of the marked contacts,
 // and the touch law runs lane-parallel over that list.
 template <class F>
 void redo_events(const Engine& e, ContactBatch& batch, std::size_t m_pad,
@@ -45,45 +80,28 @@ void redo_events(const Engine& e, ContactBatch& batch, std::size_t m_pad,
   const double dt = e.params.dt;
   const LinearSpringDashpot pm = e.params.pair_model;
   const UniformDisk u = e.uniform;
-  const std::uint8_t* __restrict marks = batch.event.data();
+  const std::int64_t* __restrict marks = batch.event.data();
   std::int32_t* __restrict list = batch.event_list.data();
   std::size_t n = 0;
-  for (std::size_t k = 0; k < m_pad && n < events; k += 8) {
-    std::uint64_t word;
-    std::memcpy(&word, marks + k, sizeof word);
-    while (word != 0) {
-      list[n++] = static_cast<std::int32_t>(k + static_cast<std::size_t>(__builtin_ctzll(word)) / 8);
-      word &= word - 1;  // each mark is the byte 1: its lowest bit is the only one set
+  for (std::size_t k = 0; k < m_pad && n < events; k += ContactBatch::kLanes) {
+    std::int64_t any = 0;
+    for (std::size_t i = 0; i < ContactBatch::kLanes; ++i) any |= marks[k + i];
+    if (any == 0) continue;
+    for (std::size_t i = 0; i < ContactBatch::kLanes; ++i) {  // marks are 0 or 1
+      list[n] = static_cast<std::int32_t>(k + i);
+      n += static_cast<std::size_t>(marks[k + i]);
     }
   }
-  const double* __restrict in_rx = batch.rx.data();
-  const double* __restrict in_rz = batch.rz.data();
-  const double* __restrict in_d = batch.d.data();
-  const double* __restrict in_meff = batch.m_eff.data();
-  const double* __restrict in_ra = batch.r_a.data();
-  const double* __restrict in_rc = batch.r_c.data();
-  const double* __restrict in_xi = batch.spring.data();
-  const double* __restrict in_dvx = batch.dvx.data();
-  const double* __restrict in_dvz = batch.dvz.data();
-  const double* __restrict in_spin = batch.spin.data();
+  const BatchInputs in(batch);
   const ContactBatch::Results<double> out = batch.results();
 #pragma omp simd
   for (std::size_t q = 0; q < n; ++q) {
     const auto j = static_cast<std::size_t>(list[q]);
-    const double rx = in_rx[j], rz = in_rz[j], d = F::kUniform ? u.d : in_d[j];
-    const double r = std::sqrt(rx * rx + rz * rz), inv_r = 1.0 / r;
-    ContactGeometry geo;
-    geo.nx = rx * inv_r;
-    geo.nz = rz * inv_r;
-    geo.delta = d - r;
-    const double dvx = in_dvx[j], dvz = in_dvz[j];
-    geo.v_n = dvx * geo.nx + dvz * geo.nz;
-    geo.m_eff = F::kUniform ? u.m_eff : in_meff[j];
-    geo.v_t = -dvx * geo.nz + dvz * geo.nx - in_spin[j];
-    double spring = in_xi[j];
+    const ContactGeometry geo = in.template geometry<F>(u, j);
+    double spring = in.spring[j];
     const ContactForce cf = pm.template evaluate_with<true>(geo, spring, dt);
-    const double ra = F::kUniform ? u.radius : in_ra[j];
-    const double rc = F::kUniform ? u.radius : in_rc[j];
+    const double ra = F::kUniform ? u.radius : in.r_a[j];
+    const double rc = F::kUniform ? u.radius : in.r_c[j];
     out.px[j] = cf.f_n * geo.nx - cf.f_t * geo.nz;
     out.pz[j] = cf.f_n * geo.nz + cf.f_t * geo.nx;
     out.ta[j] = ra * cf.f_t;
@@ -98,36 +116,19 @@ double evaluate_contacts_with(const Engine& e, ContactBatch& batch, std::size_t 
   const LinearSpringDashpot pm = e.params.pair_model;
   const UniformDisk u = e.uniform;
   double worst_overlap = 0.0;
-  const double* __restrict in_rx = batch.rx.data();
-  const double* __restrict in_rz = batch.rz.data();
-  const double* __restrict in_d = batch.d.data();
-  const double* __restrict in_meff = batch.m_eff.data();
-  const double* __restrict in_ra = batch.r_a.data();
-  const double* __restrict in_rc = batch.r_c.data();
-  const double* __restrict in_xi = batch.spring.data();
-  const double* __restrict in_dvx = batch.dvx.data();
-  const double* __restrict in_dvz = batch.dvz.data();
-  const double* __restrict in_spin = batch.spin.data();
+  const BatchInputs in(batch);
   const ContactBatch::Results<double> out = batch.results();
-  std::uint8_t* __restrict out_event = batch.event.data();
+  std::int64_t* __restrict out_event = batch.event.data();
   std::size_t events = 0;
 #pragma omp simd reduction(max : worst_overlap) reduction(+ : events)
   for (std::size_t j = 0; j < m_pad; ++j) {
-    const double rx = in_rx[j], rz = in_rz[j], d = F::kUniform ? u.d : in_d[j];
-    const double r = std::sqrt(rx * rx + rz * rz), inv_r = 1.0 / r;
-    ContactGeometry geo;
-    geo.nx = rx * inv_r;
-    geo.nz = rz * inv_r;
-    geo.delta = d - r;
-    const double dvx = in_dvx[j], dvz = in_dvz[j];
-    geo.v_n = dvx * geo.nx + dvz * geo.nz;
-    geo.m_eff = F::kUniform ? u.m_eff : in_meff[j];
+    const double d = F::kUniform ? u.d : in.d[j];
+    const ContactGeometry geo = in.template geometry<F>(u, j);
     double f_n, f_t = 0.0, spring = 0.0, ra = 0.0, rc = 0.0;
     if constexpr (F::kFriction) {
-      ra = F::kUniform ? u.radius : in_ra[j];
-      rc = F::kUniform ? u.radius : in_rc[j];
-      geo.v_t = -dvx * geo.nz + dvz * geo.nx - in_spin[j];
-      spring = in_xi[j];
+      ra = F::kUniform ? u.radius : in.r_a[j];
+      rc = F::kUniform ? u.radius : in.r_c[j];
+      spring = in.spring[j];
       // The classic law lane-parallel; with the touch onset the contacts with an event are
       // marked and evaluated again below (the same result as the touch law everywhere).
       if constexpr (kTouch) {

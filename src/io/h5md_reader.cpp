@@ -193,14 +193,20 @@ std::vector<FrameHeader> H5mdTrajectory::headers() const {
   const auto time = t.read<double>("/particles/all/position/time", H5T_NATIVE_DOUBLE, 0, F);
   const auto off = t.read<double>("/particles/all/box/offset/value", H5T_NATIVE_DOUBLE, 0, F);
   const auto edg = t.read<double>("/particles/all/box/edges/value", H5T_NATIVE_DOUBLE, 0, F);
-  std::vector<FrameHeader> out(F);
-  for (hsize_t k = 0; k < F; ++k) {
+  return FrameHeader::from_columns(F, step.data(), time.data(), off.data(), edg.data());
+}
+
+std::vector<FrameHeader> FrameHeader::from_columns(std::size_t rows, const std::int64_t* step,
+                                                   const double* time, const double* offset,
+                                                   const double* edges) {
+  std::vector<FrameHeader> out(rows);
+  for (std::size_t k = 0; k < rows; ++k) {
     out[k].step = step[k];
     out[k].time = time[k];
-    out[k].box_offset[0] = off[2 * k];
-    out[k].box_offset[1] = off[2 * k + 1];
-    out[k].box_edges[0] = edg[2 * k];
-    out[k].box_edges[1] = edg[2 * k + 1];
+    out[k].box_offset[0] = offset[2 * k];
+    out[k].box_offset[1] = offset[2 * k + 1];
+    out[k].box_edges[0] = edges[2 * k];
+    out[k].box_edges[1] = edges[2 * k + 1];
   }
   return out;
 }

@@ -125,8 +125,7 @@ void H5mdWriter::Impl::reopen_particles(std::int64_t keep_frames) {
 
 // Step, time and box of the first `rows` frames (for the sidecar of a continued file).
 std::vector<FrameHeader> H5mdWriter::Impl::read_headers(hsize_t rows) const {
-  std::vector<FrameHeader> out(rows);
-  if (rows == 0) return out;
+  if (rows == 0) return {};
   std::vector<std::int64_t> step(rows);
   std::vector<double> time(rows), off(2 * rows), edg(2 * rows);
   const auto read = [&](const Hid& ds, hid_t mem_type, hsize_t width, void* data, const std::string& what) {
@@ -141,15 +140,7 @@ std::vector<FrameHeader> H5mdWriter::Impl::read_headers(hsize_t rows) const {
   read(position.time, H5T_NATIVE_DOUBLE, 0, time.data(), "dataset /particles/all/position/time");
   read(offset.value, H5T_NATIVE_DOUBLE, 2, off.data(), "dataset /particles/all/box/offset/value");
   read(edges.value, H5T_NATIVE_DOUBLE, 2, edg.data(), "dataset /particles/all/box/edges/value");
-  for (hsize_t k = 0; k < rows; ++k) {
-    out[k].step = step[k];
-    out[k].time = time[k];
-    out[k].box_offset[0] = off[2 * k];
-    out[k].box_offset[1] = off[2 * k + 1];
-    out[k].box_edges[0] = edg[2 * k];
-    out[k].box_edges[1] = edg[2 * k + 1];
-  }
-  return out;
+  return FrameHeader::from_columns(rows, step.data(), time.data(), off.data(), edg.data());
 }
 
 // species, radius, mass and tracer: time-independent, taken from the first frame.

@@ -35,6 +35,11 @@ struct FrameHeader {
   double time = 0.0;
   double box_offset[2] = {0.0, 0.0};
   double box_edges[2] = {0.0, 0.0};
+
+  // The headers of `rows` frames from the H5MD columns (offset and edges: [x, z] per row).
+  static std::vector<FrameHeader> from_columns(std::size_t rows, const std::int64_t* step,
+                                               const double* time, const double* offset,
+                                               const double* edges);
 };
 
 class H5mdTrajectory {
