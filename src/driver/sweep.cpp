@@ -250,6 +250,17 @@ SweepReport SweepRunner::run() {
   }
   create_sweep_folder(out_);  // issue 13: checked up front (exit 2), not an exception mid-sweep
   {
+    // A point still run by a child of an earlier sweep (killed with SIGKILL, which cannot be
+    // passed on) must not get a second process writing its folder.
+    std::string busy;
+    for (const SweepPoint* p : pending_)
+      if (const long pid = driver::running_elsewhere(out_ / p->name))
+        busy += "\n  " + (out_ / p->name).string() + ": pid " + std::to_string(pid);
+    if (!busy.empty())
+      throw SweepError("points of this sweep are still being run by processes of an earlier sweep:" + busy +
+                       "\nwait for them, or stop them with SIGTERM (they checkpoint), then run the sweep again");
+  }
+  {
     Json points = Json::array();
     for (const SweepPoint& p : sweep_.points) points.push_back(sweep_point_record(sweep_, p));
     write_atomically(out_ / "points.json", points.dump(2) + "\n");

@@ -34,6 +34,12 @@ bool finished(const Sweep& sweep, const SweepPoint& p, const fs::path& dir);
 std::string quote_toml(const std::string& s);
 // CPUs this process may run on.
 int core_count();
+// This host's name (running.json records it).
+std::string host_name();
+// The pid of a process on this host that is still running the point of folder dir (its
+// running.json names a live process whose command line is that point's run: a child left
+// behind by a sweep that was killed with SIGKILL), else 0.
+long running_elsewhere(const fs::path& dir);
 
 }  // namespace vibrodem::driver
 

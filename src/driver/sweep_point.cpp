@@ -10,6 +10,7 @@
 #include <cstring>
 #include <ctime>
 #include <fstream>
+#include <iterator>
 
 #include "sweep_files.hpp"
 
@@ -53,12 +54,6 @@ std::string utc_now() {
   return buf;
 }
 
-std::string host_name() {
-  char buf[256] = {};
-  if (gethostname(buf, sizeof buf - 1) != 0) return "";
-  return buf;
-}
-
 bool same_overrides(const Sweep& sweep, const SweepPoint& p, const fs::path& dir) {
   const Json stored = parse_json_file(dir / "point.json");
   const Json want = sweep_point_record(sweep, p);
@@ -71,6 +66,27 @@ void append_log(const fs::path& log, const std::string& line) {
 }
 
 }  // namespace
+
+std::string host_name() {
+  char buf[256] = {};
+  if (gethostname(buf, sizeof buf - 1) != 0) return "";
+  return buf;
+}
+
+long running_elsewhere(const fs::path& dir) {
+  const Json running = parse_json_file(dir / "running.json");
+  if (!running.is_object() || !running.contains("pid") || !running["pid"].is_number_integer()) return 0;
+  const long pid = running["pid"].get<long>();
+  if (pid <= 0 || running.value("host", std::string()) != host_name()) return 0;
+  if (kill(static_cast<pid_t>(pid), 0) != 0 && errno != EPERM) return 0;
+  // A live pid may be a reused one: only a process whose command line names this point's
+  // folder (its --summary DIR/summary.json.tmp) counts.
+  std::ifstream in("/proc/" + std::to_string(pid) + "/cmdline", std::ios::binary);
+  std::string cmdline((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  for (char& c : cmdline)
+    if (c == '\0') c = ' ';
+  return cmdline.find((dir / "summary.json.tmp").string()) != std::string::npos ? pid : 0;
+}
 
 std::vector<std::string> point_run_command(const Sweep& sweep, const SweepPoint& p,
                                            const fs::path& dir, const std::string& exe,

@@ -16,6 +16,7 @@
 namespace vibrodem {
 
 using driver::Json;
+using driver::host_name;
 using driver::parse_json_file;
 namespace fs = std::filesystem;
 
@@ -31,12 +32,6 @@ struct PointStatus {
   double running_for = -1.0;
   std::string note;
 };
-
-std::string host_name() {
-  char buf[256] = {};
-  if (gethostname(buf, sizeof buf - 1) != 0) return "";
-  return buf;
-}
 
 // Seconds since the epoch of running.json's "start": a number, or ISO 8601 UTC text.
 double start_seconds(const Json& start) {

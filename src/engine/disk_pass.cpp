@@ -155,7 +155,6 @@ void kick_drift(Engine& e, int b0, int b1, const BoxState& next_box, double& max
 #pragma omp simd reduction(max : worst)
     for (std::size_t i = lo; i < hi; ++i) {
       const double im = F::kUniform ? u.inv_mass : inv_m[i];
-      const double ri = F::kUniform ? u.radius : rad[i];
       double ux = mirror_vw[4 * i], uz = mirror_vw[4 * i + 1];
       for (int k = 0; k < I::kKicks; ++k) {
         ux = kicked(ux, fx[i], im, kick);
@@ -175,8 +174,13 @@ void kick_drift(Engine& e, int b0, int b1, const BoxState& next_box, double& max
       const double dx = nx - x0[i], dz = nz - z0[i];
       const double d2 = dx * dx + dz * dz;
       worst = d2 > worst ? d2 : worst;
-      flags[i] = with_near_mark(flags[i], wall_gap(next_box, nx, nz, ri));
     }
+    // The wall marks in a loop of their own: a byte column in the loop above would make
+    // the compiler vectorise it 64 disks at a time (spilling).
+#pragma omp simd
+    for (std::size_t i = lo; i < hi; ++i)
+      flags[i] = with_near_mark(flags[i], wall_gap(next_box, mirror_xz[2 * i], mirror_xz[2 * i + 1],
+                                                   F::kUniform ? u.radius : rad[i]));
   }
   max_d2 = worst;
 }

@@ -5,7 +5,8 @@
 # interrupted one from its checkpoint. A point whose child is SIGKILLed is continued the same
 # way, and a checkpoint that resume refuses makes the point start over. Every continued point's
 # observables equal an uninterrupted sweep's exactly (the engine is bitwise reproducible across
-# resume). While a point runs, its running.json names the child's pid and host.
+# resume). While a point runs, its running.json names the child's pid and host; a rerun while a
+# SIGKILLed sweep's child still runs a point is refused.
 #   bash test_sweep_resume.sh VIBRODEM_BINARY SOURCE_DIR
 set -u
 bin=${1:?usage: test_sweep_resume.sh VIBRODEM_BINARY SOURCE_DIR}
@@ -126,4 +127,26 @@ grep -q "$long: the checkpoint was refused (.*); starting over" run5.txt || fail
 grep -q "starting over" killed/$long/log.txt || fail "refusal not in log.txt"
 grep -q '"resumed": false' killed/$long/status.json || fail "status: $(cat killed/$long/status.json)"
 same_as_ref killed $long
+
+# 5. SIGKILL of the sweep itself (it cannot pass that on): its child runs on, and a rerun while
+# it does is refused (exit 2, naming the point and pid) rather than starting a second process on
+# the point; once the orphan is stopped (SIGTERM: it checkpoints), the rerun continues the point.
+sweep_file orphan.toml orphan
+"$bin" sweep orphan.toml --jobs 1 --quiet 2> run6.txt &
+sweep_pid=$!
+child=$(wait_running orphan)
+[[ -n "$child" ]] || fail "orphan/$long never checkpointed while running"
+kill -KILL "$sweep_pid"
+wait "$sweep_pid" 2>/dev/null
+sweep_pid=""
+kill -0 "$child" 2>/dev/null || fail "the point's process did not outlive the SIGKILLed sweep (test premise)"
+"$bin" sweep orphan.toml --quiet > run7.out 2> run7.txt
+rc=$?
+[[ $rc -eq 2 ]] || { kill -KILL "$child"; fail "rerun beside a live orphan exited $rc, expected 2: $(cat run7.txt)"; }
+grep -q "orphan/$long: pid $child" run7.txt || { kill -KILL "$child"; fail "refusal does not name the point and pid: $(cat run7.txt)"; }
+kill -TERM "$child"
+for _ in $(seq 1 500); do kill -0 "$child" 2>/dev/null || break; sleep 0.01; done
+! kill -0 "$child" 2>/dev/null || { kill -KILL "$child"; fail "the orphan did not stop on SIGTERM"; }
+"$bin" sweep orphan.toml --quiet 2> run8.txt || fail "rerun after the orphan stopped exited $?: $(cat run8.txt)"
+same_as_ref orphan $long
 echo "test_sweep_resume.sh: ok"
