@@ -33,6 +33,7 @@
 #include <sstream>
 
 #include "../driver/sweep_files.hpp"
+#include "vibrodem/driver/cost_model.hpp"
 #include "vibrodem/driver/progress.hpp"
 #include "vibrodem/driver/run.hpp"
 #include "vibrodem/driver/sweep.hpp"
@@ -78,10 +79,12 @@ constexpr int kTagDone = 3;  // worker -> rank 0: {index done or -1, PointEnd}, 
 // One point, start to finish, by the single-host sweep's rules (src/driver/sweep_point.cpp):
 // continued from its checkpoint when it left one, started over when resume refuses it; the
 // files it leaves are those of `vibrodem sweep`. The stop signals are passed on to its child.
-PointEnd run_point(const Sweep& sweep, const SweepPoint& p, int threads, int rank, std::string& why) {
+PointEnd run_point(const Sweep& sweep, const SweepPoint& p, int threads, int rank, double predicted,
+                   std::string& why) {
   const std::string exe = fs::read_symlink("/proc/self/exe").string();
   const fs::path dir = fs::path(sweep.output) / p.name;
-  const Json extra = {{"mpi_rank", rank}};
+  Json extra = {{"mpi_rank", rank}};
+  if (predicted > 0) extra["predicted_seconds"] = predicted;
   bool fresh = false;
   for (;;) {
     const driver::PointAttempt attempt = driver::prepare_point(sweep, p, dir, exe, threads, extra, fresh);
@@ -99,6 +102,22 @@ PointEnd run_point(const Sweep& sweep, const SweepPoint& p, int threads, int ran
     if (driver::stop_signal() != 0) return PointEnd::interrupted;
     fresh = true;
   }
+}
+
+// The cost model's seconds for every point (results.csv's predicted_seconds), as run on a node
+// of this one's cores with up to `workers` points side by side; empty when no model loads.
+std::vector<double> point_predictions(const Sweep& sweep, int threads, int workers) {
+  try {
+    const int side = std::max(1, std::min(workers, driver::core_count() / threads));
+    return predict_sweep(sweep, find_cost_model("", sweep.base), side, threads).seconds;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "vibrodem sweep: no predicted times (%s)\n", e.what());
+    return {};
+  }
+}
+
+double prediction(const std::vector<double>& seconds, std::size_t index) {
+  return index < seconds.size() ? seconds[index] : 0.0;
 }
 
 const char* end_text(int end) {
@@ -174,10 +193,11 @@ int coordinate(const Sweep& sweep, int threads, int size, bool quiet) {
   driver::forward_stop_signals();
   std::size_t done = 0;
   if (size == 1) {  // no workers: run them here
+    const std::vector<double> predicted = point_predictions(sweep, threads, 1);
     for (const SweepPoint* p : pending) {
       if (driver::stop_signal() != 0) break;
       std::string why;
-      const PointEnd end = run_point(sweep, *p, threads, 0, why);
+      const PointEnd end = run_point(sweep, *p, threads, 0, prediction(predicted, p->index), why);
       if (!quiet)
         std::fprintf(stderr, "vibrodem sweep: [%zu/%zu] %s %s%s%s\n", ++done, pending.size(), p->name.c_str(),
                      end_text(static_cast<int>(end)), why.empty() ? "" : ": ", why.c_str());
@@ -198,8 +218,9 @@ int coordinate(const Sweep& sweep, int threads, int size, bool quiet) {
 // A worker rank: asks rank 0 for points and runs them until told there are no more. A
 // SIGINT/SIGTERM goes on to the running point, which checkpoints and stops; the worker then
 // reports it (kTagDone) and leaves, so rank 0 still writes the table.
-void work(const Sweep& sweep, int threads, int rank) {
+void work(const Sweep& sweep, int threads, int rank, int workers) {
   driver::forward_stop_signals();
+  const std::vector<double> predicted = point_predictions(sweep, threads, workers);
   int msg[2] = {-1, 0};
   for (;;) {
     if (driver::stop_signal() != 0) {
@@ -217,7 +238,8 @@ void work(const Sweep& sweep, int threads, int rank) {
     }
     std::string why;
     msg[0] = index;
-    msg[1] = static_cast<int>(run_point(sweep, sweep.points[static_cast<std::size_t>(index)], threads, rank, why));
+    const auto i = static_cast<std::size_t>(index);
+    msg[1] = static_cast<int>(run_point(sweep, sweep.points[i], threads, rank, prediction(predicted, i), why));
   }
 }
 
@@ -237,7 +259,7 @@ int run_mpi_sweep(const std::string& sweep_file, const std::string& output, int 
     if (rank == 0)
       status = coordinate(sweep, threads, size, quiet);
     else
-      work(sweep, threads, rank);
+      work(sweep, threads, rank, size - 1);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "vibrodem: error (rank %d): %s\n", rank, e.what());
     MPI_Abort(MPI_COMM_WORLD, 2);

@@ -44,6 +44,12 @@ failed=$(grep -c ',failed,' out/results.csv)
 [[ $ok -eq 2 && $failed -eq 2 ]] || fail "expected 2 ok and 2 failed rows: $(cat out/results.csv)"
 grep -q "max_overlap" out/*1e-07*/error.txt || grep -q "overlap" out/*/error.txt || fail "failure not recorded in error.txt"
 grep -q '"mpi_rank": 1' out/*/status.json || fail "points did not run on rank 1"
+# Every row carries the cost model's prediction, as in the single-host sweep.
+python3 - out/results.csv <<'PY' || fail "predicted_seconds missing in the MPI sweep's table: $(cat out/results.csv)"
+import csv, sys
+rows = list(csv.DictReader(open(sys.argv[1])))
+assert all(float(r["predicted_seconds"]) > 0 for r in rows), [r["predicted_seconds"] for r in rows]
+PY
 
 # A rerun runs only the unfinished (failed) points.
 "${mpi[@]}" "$bin" sweep sweep.toml > run2.txt 2>&1
