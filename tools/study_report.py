@@ -41,6 +41,31 @@ def study_settings(path):
             "seeds": d.get("seeds") or len(d.get("grid", {}).get("particles.seed", [])) or 1}
 
 
+def regime_timing(ok, model):
+    """Actual (elapsed_seconds) against predicted_seconds summed per (N, init, regime)."""
+    bounds = (model or {}).get("regimes", {}) if isinstance(model, dict) else {}
+    lo_b = bounds.get("bouncing_from_gamma", 1.1) if isinstance(bounds, dict) else 1.1
+    lo_c = bounds.get("convecting_from_gamma", 3.0) if isinstance(bounds, dict) else 3.0
+    groups = {}
+    for r in ok:
+        try:
+            actual, predicted, gamma = (float(r[k]) for k in ("elapsed_seconds", "predicted_seconds", "Gamma"))
+        except (KeyError, TypeError, ValueError):
+            continue
+        if not (predicted > 0 and actual > 0):
+            continue
+        regime = "resting" if gamma < lo_b else ("bouncing" if gamma < lo_c else "convecting")
+        groups.setdefault((int(float(r.get("N", 0))), r.get("init", "?"), regime), []).append((actual, predicted))
+    order = {"resting": 0, "bouncing": 1, "convecting": 2}
+    out = []
+    for (n, init, regime), v in sorted(groups.items(), key=lambda kv: (kv[0][0], kv[0][1], order[kv[0][2]])):
+        a, p = sum(x for x, _ in v), sum(y for _, y in v)
+        ratios = [x / y for x, y in v]
+        out.append({"N": n, "init": init, "regime": regime, "points": len(v), "actual": a, "predicted": p,
+                    "ratio": a / p, "lo": min(ratios), "hi": max(ratios)})
+    return out
+
+
 def fmt(x, spec=".3g"):
     return "–" if x is None or (isinstance(x, float) and math.isnan(x)) else format(x, spec)
 
@@ -101,6 +126,16 @@ def main(argv=None):
         L.append("")
     else:
         L.append("(no sweep/timing.json: no predicted wall time to compare with)\n")
+    by_regime = regime_timing(ok, load(timing.get("calibration", "")) if timing else None)
+    if by_regime:
+        L.append("Per group of points (whole child process, as the model predicts it; regimes as in the "
+                 "cost model):\n")
+        L.append("| N | init | regime | points | actual (s) | predicted (s) | actual / predicted | range over points |")
+        L.append("|---|---|---|---|---|---|---|---|")
+        for g in by_regime:
+            L.append(f"| {g['N']} | {g['init']} | {g['regime']} | {g['points']} | {g['actual']:.0f} | "
+                     f"{g['predicted']:.0f} | {g['ratio']:.2f} | {g['lo']:.2f}-{g['hi']:.2f} |")
+        L.append("")
     if failed:
         L.append("Failed points:\n")
         for r in failed:
