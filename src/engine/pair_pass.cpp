@@ -12,10 +12,6 @@ namespace vibrodem {
 
 namespace {
 
-// Pairs of a band taken through the stages together (about 2.2 of every 2.8 touch in a packed
-// bed: some 200 contacts, 35 kB of batch columns).
-constexpr std::size_t kChunkPairs = 256;
-
 // The band's cross slots cleared, its disks' forces set to gravity and torques to zero.
 template <class F>
 void start_band(Engine& e, std::size_t lo, std::size_t hi, std::size_t cross_lo,
@@ -239,24 +235,16 @@ void pair_pass(Engine& e, int b0, int b1, SpringClock clock, ContactBatch& batch
     const std::size_t lo = e.split.begin_of(b), hi = e.split.begin_of(b + 1);
     start_band<F>(e, lo, hi, e.split.cross_begin[static_cast<std::size_t>(b)],
                   e.split.cross_begin[static_cast<std::size_t>(b) + 1]);
-    // The band's pairs in chunks of kChunkPairs, each through the three stages, so that a
-    // packed band's batch (some 20 columns per contact) stays in the L1 cache. The contact
-    // law gives each contact the same bits wherever it sits in a batch, and the chunks are
-    // scattered in pair order: the forces are those of one batch per band, to the bit.
+    // Stage 1: which of the band's pairs touch, without a branch per pair (most do not in
+    // flight, most do in the packed bed, and which ones is not predictable); the touching
+    // ones are gathered into the batch with their relative kinematics.
     const auto p0 = static_cast<std::size_t>(half[lo]), p1 = static_cast<std::size_t>(half[hi]);
-    for (std::size_t c0 = p0; c0 < p1; c0 += kChunkPairs) {
-      const std::size_t c1 = p1 - c0 < kChunkPairs ? p1 : c0 + kChunkPairs;
-      // Stage 1: which of the chunk's pairs touch, without a branch per pair (most do not in
-      // flight, most do in the packed bed, and which ones is not predictable); the touching
-      // ones are gathered into the batch with their relative kinematics.
-      const std::size_t m = gather::touching_pairs<F::kFriction, F::kUniform>(
-          columns, e.mirrors.xz.data(), c0, c1, batch);
-      if (m == 0) continue;
-      const std::size_t m_pad = gather::pad<F::kFriction, F::kUniform>(batch, m);
-      gather::relative_velocities<F::kFriction>(e.mirrors.vw.data(), m_pad, batch);
-      const double worst_overlap = evaluate_contacts<F>(e, batch, m_pad);
-      scatter_contacts<F>(e, batch, m, hi, clock, worst_overlap > 0.0, fault);
-    }
+    const std::size_t m = gather::touching_pairs<F::kFriction, F::kUniform>(
+        columns, e.mirrors.xz.data(), p0, p1, batch);
+    const std::size_t m_pad = gather::pad<F::kFriction, F::kUniform>(batch, m);
+    gather::relative_velocities<F::kFriction>(e.mirrors.vw.data(), m_pad, batch);
+    const double worst_overlap = evaluate_contacts<F>(e, batch, m_pad);
+    scatter_contacts<F>(e, batch, m, hi, clock, worst_overlap > 0.0, fault);
   }
 }
 
