@@ -239,7 +239,8 @@ void work(const Sweep& sweep, int threads, int rank, int workers) {
     std::string why;
     msg[0] = index;
     const auto i = static_cast<std::size_t>(index);
-    msg[1] = static_cast<int>(run_point(sweep, sweep.points[i], threads, rank, prediction(predicted, i), why));
+    msg[1] = static_cast<int>(
+        run_point(sweep, sweep.points[i], threads, rank, prediction(predicted, i), why));
   }
 }
 

@@ -257,8 +257,9 @@ SweepReport SweepRunner::run() {
       if (const long pid = driver::running_elsewhere(out_ / p->name))
         busy += "\n  " + (out_ / p->name).string() + ": pid " + std::to_string(pid);
     if (!busy.empty())
-      throw SweepError("points of this sweep are still being run by processes of an earlier sweep:" + busy +
-                       "\nwait for them, or stop them with SIGTERM (they checkpoint), then run the sweep again");
+      throw SweepError(
+          "points of this sweep are still being run by processes of an earlier sweep:" + busy +
+          "\nwait for them, or stop them with SIGTERM (they checkpoint), then run the sweep again");
   }
   {
     Json points = Json::array();

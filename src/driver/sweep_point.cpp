@@ -75,7 +75,8 @@ std::string host_name() {
 
 long running_elsewhere(const fs::path& dir) {
   const Json running = parse_json_file(dir / "running.json");
-  if (!running.is_object() || !running.contains("pid") || !running["pid"].is_number_integer()) return 0;
+  if (!running.is_object() || !running.contains("pid") || !running["pid"].is_number_integer())
+    return 0;
   const long pid = running["pid"].get<long>();
   if (pid <= 0 || running.value("host", std::string()) != host_name()) return 0;
   if (kill(static_cast<pid_t>(pid), 0) != 0 && errno != EPERM) return 0;

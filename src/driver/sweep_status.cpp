@@ -15,8 +15,8 @@
 
 namespace vibrodem {
 
-using driver::Json;
 using driver::host_name;
+using driver::Json;
 using driver::parse_json_file;
 namespace fs = std::filesystem;
 

@@ -44,9 +44,16 @@ struct BatchInputs {
   const double* __restrict spin;
 
   explicit BatchInputs(const ContactBatch& b) noexcept
-      : rx(b.rx.data()), rz(b.rz.data()), d(b.d.data()), m_eff(b.m_eff.data()),
-        r_a(b.r_a.data()), r_c(b.r_c.data()), spring(b.spring.data()), dvx(b.dvx.data()),
-        dvz(b.dvz.data()), spin(b.spin.data()) {}
+      : rx(b.rx.data()),
+        rz(b.rz.data()),
+        d(b.d.data()),
+        m_eff(b.m_eff.data()),
+        r_a(b.r_a.data()),
+        r_c(b.r_c.data()),
+        spring(b.spring.data()),
+        dvx(b.dvx.data()),
+        dvz(b.dvz.data()),
+        spin(b.spin.data()) {}
 
   // Contact j's geometry and kinematics (v_t with friction only).
   template <class F>
