@@ -66,7 +66,7 @@ class SweepRunner {
   CostModel model_;
   SweepPrediction predicted_;            // every point, this session's jobs and threads
   double pending_makespan_ = 0.0;        // predicted wall time of the points to run
-  double actual_ok_ = 0.0, predicted_ok_ = 0.0;  // finished ok points of this session
+  double actual_ok_ = 0.0, predicted_ok_ = 0.0;  // points of this session run whole and ok
 };
 
 SweepRunner::SweepRunner(const Sweep& sweep, const SweepOptions& options)
@@ -178,7 +178,7 @@ void SweepRunner::collect(pid_t pid, int status) {
   const bool ok = end == driver::PointEnd::ok;
   if (end == driver::PointEnd::failed) ++report_.failed;
   if (end == driver::PointEnd::interrupted) ++report_.interrupted;
-  if (ok) {
+  if (ok && !r.attempt.resumed) {  // a continued point's elapsed time is only its last part
     actual_ok_ += elapsed;
     predicted_ok_ += predicted_.seconds[r.point->index];
   }
@@ -249,6 +249,18 @@ SweepReport SweepRunner::run() {
     return report_;
   }
   create_sweep_folder(out_);  // issue 13: checked up front (exit 2), not an exception mid-sweep
+  {
+    // A point still run by a child of an earlier sweep (killed with SIGKILL, which cannot be
+    // passed on) must not get a second process writing its folder.
+    std::string busy;
+    for (const SweepPoint* p : pending_)
+      if (const long pid = driver::running_elsewhere(out_ / p->name))
+        busy += "\n  " + (out_ / p->name).string() + ": pid " + std::to_string(pid);
+    if (!busy.empty())
+      throw SweepError(
+          "points of this sweep are still being run by processes of an earlier sweep:" + busy +
+          "\nwait for them, or stop them with SIGTERM (they checkpoint), then run the sweep again");
+  }
   {
     Json points = Json::array();
     for (const SweepPoint& p : sweep_.points) points.push_back(sweep_point_record(sweep_, p));

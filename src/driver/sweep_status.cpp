@@ -15,6 +15,7 @@
 
 namespace vibrodem {
 
+using driver::host_name;
 using driver::Json;
 using driver::parse_json_file;
 namespace fs = std::filesystem;
@@ -31,12 +32,6 @@ struct PointStatus {
   double running_for = -1.0;
   std::string note;
 };
-
-std::string host_name() {
-  char buf[256] = {};
-  if (gethostname(buf, sizeof buf - 1) != 0) return "";
-  return buf;
-}
 
 // Seconds since the epoch of running.json's "start": a number, or ISO 8601 UTC text.
 double start_seconds(const Json& start) {
@@ -112,7 +107,9 @@ void print_sweep_status(const std::string& dir_text, const SweepStatusOptions& o
     std::string note;
     if (summary.is_object() && summary.value("completed", false) == true) {
       s.state = State::kDone;
-      if (st.is_object() && st.contains("elapsed_seconds"))
+      // A point continued from a checkpoint timed only its last attempt: not a measure of
+      // the model (left out of the ratio below).
+      if (st.is_object() && st.contains("elapsed_seconds") && !st.value("resumed", false))
         s.actual = st.value("elapsed_seconds", -1.0);
     } else if (fs::exists(pd / "running.json", ec) && alive(running, note)) {
       s.state = State::kRunning;
