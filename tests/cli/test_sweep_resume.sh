@@ -66,6 +66,15 @@ wait_running() {
   return 1
 }
 
+# Starts sweep FILE (one job) in the background into OUTPUT, stderr to LOG, and waits until its
+# long point runs with a checkpoint: sets sweep_pid and child.
+start_sweep() {  # start_sweep FILE OUTPUT LOG
+  "$bin" sweep "$1" --jobs 1 --quiet 2> "$3" &
+  sweep_pid=$!
+  child=$(wait_running "$2")
+  [[ -n "$child" ]] || fail "$2/$long never checkpointed while running"
+}
+
 # 1. SIGTERM to the sweep mid-point.
 "$bin" sweep main.toml --jobs 2 2> run1.txt &
 sweep_pid=$!
@@ -105,10 +114,7 @@ grep -q "^$long,150,ok," main/results.csv || fail "table after rerun: $(cat main
 
 # 3. SIGKILL of the point's process: recorded as failed (the sweep exits 4); a rerun continues it.
 sweep_file kill.toml killed
-"$bin" sweep kill.toml --jobs 1 --quiet 2> run3.txt &
-sweep_pid=$!
-child=$(wait_running killed)
-[[ -n "$child" ]] || fail "killed/$long never checkpointed while running"
+start_sweep kill.toml killed run3.txt
 kill -KILL "$child"
 wait "$sweep_pid"
 rc=$?
@@ -132,10 +138,7 @@ same_as_ref killed $long
 # it does is refused (exit 2, naming the point and pid) rather than starting a second process on
 # the point; once the orphan is stopped (SIGTERM: it checkpoints), the rerun continues the point.
 sweep_file orphan.toml orphan
-"$bin" sweep orphan.toml --jobs 1 --quiet 2> run6.txt &
-sweep_pid=$!
-child=$(wait_running orphan)
-[[ -n "$child" ]] || fail "orphan/$long never checkpointed while running"
+start_sweep orphan.toml orphan run6.txt
 kill -KILL "$sweep_pid"
 wait "$sweep_pid" 2>/dev/null
 sweep_pid=""
