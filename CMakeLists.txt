@@ -56,6 +56,12 @@ target_link_libraries(vibrodem_core
   PRIVATE tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json ${HDF5_C_LIBRARIES})
 target_compile_definitions(vibrodem_core PRIVATE ${HDF5_C_DEFINITIONS}
   VIBRODEM_VERSION="${PROJECT_VERSION}")
+# -fno-trapping-math on the pair pass: the compiler may evaluate a comparison that the source
+# guards by another (the touch law's flags), so the loop over the contacts with an onset event
+# if-converts and vectorises; values are unchanged (no reassociation, no new contractions):
+# tests/unit/test_reference_forces.cpp compares the pass with the scalar evaluator to the bit.
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/src/engine/pair_pass.cpp
+  PROPERTIES COMPILE_OPTIONS -fno-trapping-math)
 # Issue 13: a scene file's defaults are examples/default.toml itself, compiled in (one source of truth).
 file(READ ${CMAKE_CURRENT_SOURCE_DIR}/examples/default.toml VIBRODEM_DEFAULT_SCENE)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/examples/default.toml)

@@ -71,6 +71,19 @@ void BM_Regimes(benchmark::State& state) {
   run_windows(state, sims, window_steps(bed.derived), n, nullptr);
 }
 
+// The cost of the touch onset (docs/accuracy.md): the windows of BM_StepPhases with
+// contact.onset and wall.onset "step" (0, the classic start) or "touch" (1, the default), on the
+// same warmed-up states, so the two rows of a pair differ only in the onset rule.
+void BM_Onset(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  const int threads = static_cast<int>(state.range(1));
+  const char* onset = state.range(3) != 0 ? "touch" : "step";
+  const DrivenBed& bed = driven_bed(n, static_cast<Init>(state.range(2)));
+  auto sims = phase_sims(bed, threads,
+                         {std::string("contact.onset=") + onset, std::string("wall.onset=") + onset});
+  run_windows(state, sims, window_steps(bed.derived), n, nullptr);
+}
+
 void BM_PhaseProfile(benchmark::State& state) {
   const int n = static_cast<int>(state.range(0));
   const int threads = static_cast<int>(state.range(1));
@@ -140,6 +153,15 @@ BENCHMARK(BM_StepPhases)
 BENCHMARK(BM_Regimes)
     ->ArgNames({"N", "threads", "init", "gamma10"})
     ->ArgsProduct({{200, 800, 1600}, {1, 2}, {0, 1}, {0, 10, 20, 35}})
+    ->Iterations(kPhases)
+    ->UseRealTime()
+    ->MeasureProcessCPUTime()
+    ->Unit(benchmark::kMillisecond)
+    ->Apply(add_min_max);
+
+BENCHMARK(BM_Onset)
+    ->ArgNames({"N", "threads", "init", "touch"})
+    ->ArgsProduct({{200, 800, 1600}, {1, 2}, {0, 1}, {0, 1}})
     ->Iterations(kPhases)
     ->UseRealTime()
     ->MeasureProcessCPUTime()

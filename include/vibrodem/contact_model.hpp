@@ -71,15 +71,23 @@ struct LinearSpringDashpot {
   double k_n, k_t, gamma_n, gamma_t, mu;
   bool clamp_normal = false;
   bool onset_touch = true;  // ContactOnset::kTouch
+  // Reciprocals of the coefficients, worked out once by from() (a loop over a band's contacts
+  // would otherwise divide at every call): 1/k_n, 1/k_t and 1/(mu k_n), 0 where the
+  // coefficient is 0. A model whose k_n, k_t or mu is changed after from() must be rebuilt.
+  double inv_k_n = 0.0, inv_k_t = 0.0, inv_mu_k_n = 0.0;
 
   static LinearSpringDashpot from(const ContactParams& p) noexcept {
-    return {
+    LinearSpringDashpot m{
         p.k_n, p.k_t, p.gamma_n, p.gamma_t, p.mu, p.clamp_normal, p.onset == ContactOnset::kTouch};
+    m.inv_k_n = p.k_n > 0.0 ? 1.0 / p.k_n : 0.0;
+    m.inv_k_t = p.k_t > 0.0 ? 1.0 / p.k_t : 0.0;
+    m.inv_mu_k_n = p.mu > 0.0 ? m.inv_k_n / p.mu : 0.0;
+    return m;
   }
 
   double normal_at(double delta, const ContactGeometry& g) const noexcept {
     const double f_n = k_n * delta - gamma_n * g.m_eff * g.v_n;
-    return (clamp_normal && f_n < 0.0) ? 0.0 : f_n;
+    return (clamp_normal & (f_n < 0.0)) ? 0.0 : f_n;
   }
   double normal(const ContactGeometry& g) const noexcept { return normal_at(g.delta, g); }
 
@@ -95,23 +103,26 @@ struct LinearSpringDashpot {
                                                : evaluate_with<false>(g, xi, dt);
   }
 
-  // Whether a contact of spring xi (0: new) has an event of the touch onset in this step:
+  // Whether a contact of spring xi (0: new) may have an event of the touch onset in this step:
   // it starts, it ends before the next step, or its cone closes in it or before the next.
   // Without one the touch onset gives the classic law's result, to the bit (w = 1, xi_0 =
-  // xi, h = dt), so a loop may run the classic law everywhere and redo only these.
-  // The cone closed in the step (-k_n v_n dt < F_n <= 0) or closes before the next one
-  // (0 < F_n < k_n v_n dt) is one test, |F_n| < k_n v_n dt (F_n unclamped).
+  // xi, h = dt), so a loop may run the classic law everywhere and redo only these; a
+  // superset is harmless (the touch law of a contact without an event is the classic one).
+  // One comparison besides xi == 0: F_n <= K = k_n (v_n dt) (F_n unclamped) holds for every
+  // separating contact whose cone closed in the step (-K < F_n <= 0) or closes before the
+  // next (0 < F_n < K), and for every one that ends before the next step (v_n dt > delta:
+  // F_n <= k_n delta <= K, in floating point too, as the rounding is monotone); it adds only
+  // contacts whose cone closed more than a step ago (F_n <= -K), about one step per contact.
+  // A contact that starts in the step is new (xi == 0).
   bool has_event(const ContactGeometry& g, double xi, double dt) const noexcept {
     const double f_raw = k_n * g.delta - gamma_n * g.m_eff * g.v_n;
-    return xi == 0.0 || g.v_n * dt > g.delta || std::fabs(f_raw) < k_n * g.v_n * dt;
+    return (xi == 0.0) | (f_raw <= k_n * (g.v_n * dt));
   }
 
   template <bool kTouch>
   ContactForce evaluate_with(const ContactGeometry& g, double& xi, double dt) const noexcept {
     const double f_n = normal(g);
     const double damping = gamma_t * g.m_eff * g.v_t;
-    // 1/k_t is loop-invariant where this is inlined: no division per contact.
-    const double inv_k_t = k_t > 0.0 ? 1.0 / k_t : 0.0;
     if constexpr (!kTouch) {  // the classic law
       const double s = xi + g.v_t * dt;
       const double f_free = -k_t * s - damping;
@@ -122,24 +133,27 @@ struct LinearSpringDashpot {
       xi = slide ? s_cap : s;
       return {f_n, slide ? f_cap : f_free};
     } else {
-      return evaluate_touch(g, xi, dt, f_n, damping, inv_k_t);
+      return evaluate_touch(g, xi, dt, f_n, damping);
     }
   }
 
  private:
   ContactForce evaluate_touch(const ContactGeometry& g, double& xi, double dt, double f_n,
-                              double damping, double inv_k_t) const noexcept {
-    const double inv_k_n = 1.0 / k_n, inv_dt = 1.0 / dt;  // loop-invariant
-    const double inv_mu_k_n = mu > 0.0 ? inv_k_n / mu : 0.0;
+                              double damping) const noexcept {
+    const double inv_dt = 1.0 / dt;  // loop-invariant
     const double f_raw = k_n * g.delta - gamma_n * g.m_eff * g.v_n;  // F_n before any clamp
     const double approach = -g.v_n;
+    // The flags are combined with & and | (not && and ||): both sides are always evaluated,
+    // so the loop over the marked contacts if-converts and runs lane-parallel (with
+    // -fno-trapping-math on src/engine/pair_pass.cpp, CMakeLists.txt).
     const bool fresh = xi == 0.0;
     const bool starts = approach * dt > g.delta;  // the touch lies inside this step
     const bool ends = g.v_n * dt > g.delta;       // the separation, before the next step
-    const bool closed = f_raw <= 0.0 && f_raw + k_n * g.v_n * dt > 0.0;  // cone closed in it
-    const bool closes = f_raw > 0.0 && f_raw < k_n * g.v_n * dt;         // before the next
+    const double k_step = k_n * (g.v_n * dt);  // what F_n changes by in a step
+    const bool closed = (f_raw <= 0.0) & (f_raw + k_step > 0.0);  // the cone closed in it
+    const bool closes = (f_raw > 0.0) & (f_raw < k_step);         // before the next
     // 1/|v_n| (one division): delta/|v_n| is tau at a touch, sigma at the separation.
-    const double inv_v = 1.0 / (starts || ends || closed || closes ? std::fabs(g.v_n) : 1.0);
+    const double inv_v = 1.0 / ((starts | ends | closed | closes) ? std::fabs(g.v_n) : 1.0);
     const double until = g.delta * inv_v;
     const double tau = starts ? until : dt;
     const double f_max_0 = mu * std::fabs(normal_at(starts ? 0.0 : g.delta - approach * dt, g));
@@ -165,9 +179,9 @@ struct LinearSpringDashpot {
     // weight at its end); one that slides on after the cone closes (the free force outruns the
     // reopening cone, k_t |v_t| > mu k_n v_n) follows mu |F_n| through the kink (no weight).
     const bool resticks = k_t * std::fabs(g.v_t) < mu * k_n * g.v_n;
-    const double a = fresh && starts ? tau - 0.5 * dt : 0.0;
-    const double b = closes && resticks ? 0.5 * (theta_c + theta_b - dt)
-                                        : (ends && !slide ? until - 0.5 * dt : 0.0);
+    const double a = (fresh & starts) ? tau - 0.5 * dt : 0.0;
+    const double b = (closes & resticks) ? 0.5 * (theta_c + theta_b - dt)
+                                        : ((ends & !slide) ? until - 0.5 * dt : 0.0);
     const double f_w = std::fabs(f_t) * (1.0 + (a + b) * inv_dt);
     return {f_n, std::copysign(f_w < f_max ? f_w : f_max, f_t)};
   }

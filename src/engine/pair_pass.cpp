@@ -75,45 +75,55 @@ struct BatchInputs {
 // Stage 2: the contact law, lane-parallel over the batch's contiguous columns 0 .. m_pad
 // (no branches, no stores to the disks), into the per-contact results. Returns the largest
 // overlap that breaks safety.max_overlap (0 if none).
-// The contacts of stage 2 marked with an event of the touch onset (a few per cent of a
-// step's contacts: those that start or end, or whose cone closes; `events` of them),
-// evaluated once more with the touch law; the normal force and the overlap are the same.
-// The marks are tested eight at a time (a run of eight contacts without an event costs one
-// vector test, and the scan stops at the last event) into a list of the marked contacts,
-// and the touch law runs lane-parallel over that list.
+// The contacts of stage 2 marked with an event of the touch onset (1-5 % of a step's
+// contacts in the shaken bed, about 2.5 per band: those that start or end, or whose cone
+// closes; `events` of them), evaluated once more with the touch law; the normal force and
+// the overlap are the same. The marks are tested eight at a time (a run of eight contacts
+// without an event costs one vector test, and the scan stops at the last event) into a list
+// of the marked contacts, padded to whole groups of eight with copies of its last entry, and
+// the touch law runs eight lanes at a time over that list (a copy computes and stores the
+// same values as its original). With a plain loop over the list the compiler ran the
+// few events of a band through its scalar remainder loop.
 template <class F>
 void redo_events(const Engine& e, ContactBatch& batch, std::size_t m_pad,
                  std::size_t events) noexcept {
+  constexpr std::size_t kLanes = ContactBatch::kLanes;
   const double dt = e.params.dt;
   const LinearSpringDashpot pm = e.params.pair_model;
   const UniformDisk u = e.uniform;
   const std::int64_t* __restrict marks = batch.event.data();
   std::int32_t* __restrict list = batch.event_list.data();
   std::size_t n = 0;
-  for (std::size_t k = 0; k < m_pad && n < events; k += ContactBatch::kLanes) {
+  for (std::size_t k = 0; k < m_pad && n < events; k += kLanes) {
     std::int64_t any = 0;
-    for (std::size_t i = 0; i < ContactBatch::kLanes; ++i) any |= marks[k + i];
+#pragma omp simd reduction(| : any)
+    for (std::size_t i = 0; i < kLanes; ++i) any |= marks[k + i];
     if (any == 0) continue;
-    for (std::size_t i = 0; i < ContactBatch::kLanes; ++i) {  // marks are 0 or 1
+    for (std::size_t i = 0; i < kLanes; ++i) {  // marks are 0 or 1
       list[n] = static_cast<std::int32_t>(k + i);
       n += static_cast<std::size_t>(marks[k + i]);
     }
   }
+  // n <= m_pad, a multiple of kLanes, and the list has m_pad + 2 kLanes entries.
+  const std::size_t n_pad = (n + kLanes - 1) / kLanes * kLanes;
+  for (std::size_t q = n; q < n_pad; ++q) list[q] = list[n - 1];
   const BatchInputs in(batch);
   const ContactBatch::Results<double> out = batch.results();
+  for (std::size_t q0 = 0; q0 < n_pad; q0 += kLanes) {
 #pragma omp simd
-  for (std::size_t q = 0; q < n; ++q) {
-    const auto j = static_cast<std::size_t>(list[q]);
-    const ContactGeometry geo = in.template geometry<F>(u, j);
-    double spring = in.spring[j];
-    const ContactForce cf = pm.template evaluate_with<true>(geo, spring, dt);
-    const double ra = F::kUniform ? u.radius : in.r_a[j];
-    const double rc = F::kUniform ? u.radius : in.r_c[j];
-    out.px[j] = cf.f_n * geo.nx - cf.f_t * geo.nz;
-    out.pz[j] = cf.f_n * geo.nz + cf.f_t * geo.nx;
-    out.ta[j] = ra * cf.f_t;
-    out.tc[j] = rc * cf.f_t;
-    out.spring_new[j] = spring;
+    for (std::size_t l = 0; l < kLanes; ++l) {
+      const auto j = static_cast<std::size_t>(list[q0 + l]);
+      const ContactGeometry geo = in.template geometry<F>(u, j);
+      double spring = in.spring[j];
+      const ContactForce cf = pm.template evaluate_with<true>(geo, spring, dt);
+      const double ra = F::kUniform ? u.radius : in.r_a[j];
+      const double rc = F::kUniform ? u.radius : in.r_c[j];
+      out.px[j] = cf.f_n * geo.nx - cf.f_t * geo.nz;
+      out.pz[j] = cf.f_n * geo.nz + cf.f_t * geo.nx;
+      out.ta[j] = ra * cf.f_t;
+      out.tc[j] = rc * cf.f_t;
+      out.spring_new[j] = spring;
+    }
   }
 }
 

@@ -152,14 +152,17 @@ TEST(LinearSpringDashpot, CapUsesWholeNormalForce) {
 
 // Frictionless (mu = 0): F_t = 0 whatever the slip; k_t = 0 with a cap leaves xi = 0.
 TEST(LinearSpringDashpot, FrictionlessAndNoSpring) {
-  LinearSpringDashpot m = paper_model();
-  m.mu = 0.0;
+  ContactParams p;
+  p.onset = ContactOnset::kStep;
+  p.mu = 0.0;
+  LinearSpringDashpot m = LinearSpringDashpot::from(p);
   double xi = 0.0;
   ContactForce f = m.evaluate(geometry(1e-3, 0.0, 1.0), xi, 1e-4);
   EXPECT_EQ(f.f_t, 0.0);
   EXPECT_REL(xi, -(0.0 + 50.0) / 1e4);
-  m = paper_model();
-  m.k_t = 0.0;
+  p.mu = 0.6;
+  p.k_t = 0.0;
+  m = LinearSpringDashpot::from(p);
   xi = 0.0;
   f = m.evaluate(geometry(1e-3, 0.0, 100.0), xi, 1e-4);  // damping 5000 > 600
   EXPECT_REL(f.f_t, -600.0);
