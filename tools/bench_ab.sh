@@ -60,6 +60,6 @@ for name in sorted(runs):
         continue
     fa = f"{statistics.median(a):.3g} ({min(a):.3g}-{max(a):.3g})"
     fb = f"{statistics.median(b):.3g} ({min(b):.3g}-{max(b):.3g})"
-    print(f"{name:58s} {fa:>24s} {fb:>24s} {statistics.median(b) / statistics.median(a):6.2f}")
+    print(f"{name:58s} {fa:>24s} {fb:>24s} {statistics.median(b) / statistics.median(a):6.3f}")
 EOF
 rm -f "$out"

@@ -121,7 +121,7 @@ void redo_events(const Engine& e, ContactBatch& batch, std::size_t m_pad,
       out.px[j] = cf.f_n * geo.nx - cf.f_t * geo.nz;
       out.pz[j] = cf.f_n * geo.nz + cf.f_t * geo.nx;
       out.ta[j] = ra * cf.f_t;
-      out.tc[j] = rc * cf.f_t;
+      if constexpr (!F::kUniform) out.tc[j] = rc * cf.f_t;  // one size: tc = ta
       out.spring_new[j] = spring;
     }
   }
@@ -162,7 +162,7 @@ double evaluate_contacts_with(const Engine& e, ContactBatch& batch, std::size_t 
     out.px[j] = f_n * geo.nx - f_t * geo.nz;
     out.pz[j] = f_n * geo.nz + f_t * geo.nx;
     out.ta[j] = ra * f_t;
-    out.tc[j] = rc * f_t;
+    if constexpr (!F::kUniform) out.tc[j] = rc * f_t;  // one size: tc = ta, not stored
     out.spring_new[j] = spring;
     // The overlap where it breaks safety.max_overlap (relative to d; divided by d only
     // when reported, in stage 3).
@@ -213,6 +213,7 @@ void scatter_contacts(Engine& e, const ContactBatch& batch, std::size_t m, std::
     const auto a = static_cast<std::size_t>(in_first[j]),
                c = static_cast<std::size_t>(in_second[j]);
     const double px = out.px[j], pz = out.pz[j];
+    const double tc = F::kFriction ? (F::kUniform ? out.ta[j] : out.tc[j]) : 0.0;
     fx[a] += px;
     fz[a] += pz;
     if constexpr (F::kFriction) {
@@ -225,9 +226,9 @@ void scatter_contacts(Engine& e, const ContactBatch& batch, std::size_t m, std::
     if (c < hi) {
       fx[c] -= px;
       fz[c] -= pz;
-      if constexpr (F::kFriction) tq[c] -= out.tc[j];
+      if constexpr (F::kFriction) tq[c] -= tc;
     } else {
-      cross[cross_slot[q]] = CrossForce{-px, -pz, F::kFriction ? -out.tc[j] : 0.0};
+      cross[cross_slot[q]] = CrossForce{-px, -pz, F::kFriction ? -tc : 0.0};
     }
   }
 }
