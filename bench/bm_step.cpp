@@ -79,8 +79,8 @@ void BM_Onset(benchmark::State& state) {
   const int threads = static_cast<int>(state.range(1));
   const char* onset = state.range(3) != 0 ? "touch" : "step";
   const DrivenBed& bed = driven_bed(n, static_cast<Init>(state.range(2)));
-  auto sims = phase_sims(bed, threads,
-                         {std::string("contact.onset=") + onset, std::string("wall.onset=") + onset});
+  auto sims = phase_sims(
+      bed, threads, {std::string("contact.onset=") + onset, std::string("wall.onset=") + onset});
   run_windows(state, sims, window_steps(bed.derived), n, nullptr);
 }
 

@@ -140,7 +140,7 @@ struct LinearSpringDashpot {
  private:
   ContactForce evaluate_touch(const ContactGeometry& g, double& xi, double dt, double f_n,
                               double damping) const noexcept {
-    const double inv_dt = 1.0 / dt;  // loop-invariant
+    const double inv_dt = 1.0 / dt;                                  // loop-invariant
     const double f_raw = k_n * g.delta - gamma_n * g.m_eff * g.v_n;  // F_n before any clamp
     const double approach = -g.v_n;
     // The flags are combined with & and | (not && and ||): both sides are always evaluated,
@@ -149,7 +149,7 @@ struct LinearSpringDashpot {
     const bool fresh = xi == 0.0;
     const bool starts = approach * dt > g.delta;  // the touch lies inside this step
     const bool ends = g.v_n * dt > g.delta;       // the separation, before the next step
-    const double k_step = k_n * (g.v_n * dt);  // what F_n changes by in a step
+    const double k_step = k_n * (g.v_n * dt);     // what F_n changes by in a step
     const bool closed = (f_raw <= 0.0) & (f_raw + k_step > 0.0);  // the cone closed in it
     const bool closes = (f_raw > 0.0) & (f_raw < k_step);         // before the next
     // 1/|v_n| (one division): delta/|v_n| is tau at a touch, sigma at the separation.
@@ -181,7 +181,7 @@ struct LinearSpringDashpot {
     const bool resticks = k_t * std::fabs(g.v_t) < mu * k_n * g.v_n;
     const double a = (fresh & starts) ? tau - 0.5 * dt : 0.0;
     const double b = (closes & resticks) ? 0.5 * (theta_c + theta_b - dt)
-                                        : ((ends & !slide) ? until - 0.5 * dt : 0.0);
+                                         : ((ends & !slide) ? until - 0.5 * dt : 0.0);
     const double f_w = std::fabs(f_t) * (1.0 + (a + b) * inv_dt);
     return {f_n, std::copysign(f_w < f_max ? f_w : f_max, f_t)};
   }
