@@ -1,0 +1,161 @@
+#!/usr/bin/env python3
+"""The engine's time step for one oblique impact, written again in Python, to try changes to the
+scheme before they go into the C++ kernels (docs/accuracy.md, "What the half-step velocity costs").
+
+The step is the engine's velocity Verlet (half kick, drift, forces at the new positions, half
+kick) with the touch onset of include/vibrodem/contact_model.hpp (contact.onset = "touch"); the
+case, its touch state and its reference values come from tools/oblique_reference.py. Each case is
+started (2 + phase) steps before its touch, for 8 phases of a step, as the engine's accuracy grid
+does. Variants of what the dashpots see:
+
+  half       the half-step velocity v(t + dt/2), as the engine does today;
+  predicted  v(t + dt/2) + dt/2 a(t), the full-step velocity predicted with the previous step's
+             acceleration (the tangential spring still advances with the half-step velocity,
+             and the event times still use it).
+
+Prints, per case, the worst relative error over the phases in e_t and omega' and the largest
+E'/E, for every steps-per-contact k; then the RMS error over cases and phases per k.
+
+  "$(bash tools/vibrodem_python.sh)" tools/oblique_scheme.py --ks 25,50,100,200 --variants half,predicted
+"""
+import argparse
+import math
+import os
+import sys
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+try:
+    import oblique_reference as ref  # noqa: E402
+except ImportError as e:
+    sys.exit(f"oblique_scheme.py: {e}: this tool needs numpy and scipy (Debian: python3-numpy "
+             "python3-scipy); run it with the interpreter that tools/vibrodem_python.sh prints")
+
+K_N, K_T, GAMMA_N, GAMMA_T, MU = ref.K_N, ref.K_T, ref.GAMMA_N, ref.GAMMA_T, ref.MU
+
+
+def touch_law(delta, v_n, v_t, v_n_damp, v_t_damp, m_eff, xi, dt):
+    """One step of the touch-onset law; v_n, v_t move the contact (events, spring), v_n_damp and
+    v_t_damp are what the dashpots see. Returns (F_n, F_t, xi)."""
+    f_raw = K_N * delta - GAMMA_N * m_eff * v_n_damp
+    f_n = f_raw
+    damping = GAMMA_T * m_eff * v_t_damp
+    fresh = xi == 0.0
+    starts = -v_n * dt > delta
+    ends = v_n * dt > delta
+    k_step = K_N * (v_n * dt)
+    closed = f_raw <= 0.0 and f_raw + k_step > 0.0
+    closes = 0.0 < f_raw < k_step
+    inv_v = 1.0 / (abs(v_n) if (starts or ends or closed or closes) else 1.0)
+    until = delta * inv_v
+    tau = until if starts else dt
+    delta_0 = 0.0 if starts else delta + v_n * dt
+    cone_0 = MU * abs(K_N * delta_0 - GAMMA_N * m_eff * v_n_damp)
+    xi_touch = -(math.copysign(cone_0, -damping) + damping) / K_T if abs(damping) > cone_0 else 0.0
+    if fresh:
+        xi_0, span = xi_touch, tau
+    elif closed:
+        xi_0, span = -damping / K_T, -f_raw * inv_v / K_N
+    else:
+        xi_0, span = xi, dt
+    s = xi_0 + v_t * span
+    f_free = -K_T * s - damping
+    cone = MU * abs(f_n)
+    slide = abs(f_free) > cone
+    f_t = math.copysign(cone, f_free) if slide else f_free
+    xi = -(f_t + damping) / K_T if slide else s
+    theta_c = f_raw * inv_v / K_N
+    theta_b = max(theta_c - abs(f_t) * inv_v / (MU * K_N), 0.0)
+    resticks = K_T * abs(v_t) < MU * K_N * v_n
+    a = tau - 0.5 * dt if (fresh and starts) else 0.0
+    if closes and resticks:
+        b = 0.5 * (theta_c + theta_b - dt)
+    elif ends and not slide:
+        b = until - 0.5 * dt
+    else:
+        b = 0.0
+    f_w = abs(f_t) * (1.0 + (a + b) / dt)
+    return f_n, math.copysign(min(f_w, cone), f_t), xi
+
+
+def run(case, k, phase, variant):
+    """The impact at dt = t_c / k, started (2 + phase) steps before the touch; observables."""
+    law, y = ref.touch_state(case)
+    t_c = math.pi / math.sqrt(K_N / law.m_eff - GAMMA_N ** 2 / 4)
+    h = t_c / k
+    y = y.copy()
+    back = (2.0 + phase) * h
+    y[0:2] -= back * y[2:4]
+    if not law.wall:
+        y[5:7] -= back * y[7:9]
+    xi, force, touched = 0.0, (0.0, 0.0), False
+    for _ in range(int(50 * k)):
+        acc, _, _ = law.rates(y, *force)
+        y[2:5] += 0.5 * h * acc[2:5]
+        y[7:10] += 0.5 * h * acc[7:10]
+        y[0:2] += h * y[2:4]
+        y[5:7] += h * y[7:9]
+        _, _, _, delta, _, _, v_n, v_t = law.kin(y)
+        if delta > 0.0:
+            touched = True
+            v_n_damp, v_t_damp = v_n, v_t
+            if variant == "predicted":
+                yp = y.copy()
+                yp[2:5] += 0.5 * h * acc[2:5]
+                yp[7:10] += 0.5 * h * acc[7:10]
+                v_n_damp, v_t_damp = law.kin(yp)[6:8]
+            f_n, f_t, xi = touch_law(delta, v_n, v_t, v_n_damp, v_t_damp, law.m_eff, xi, h)
+            force = (f_n, f_t)
+        else:
+            xi, force = 0.0, (0.0, 0.0)
+        acc, _, _ = law.rates(y, *force)
+        y[2:5] += 0.5 * h * acc[2:5]
+        y[7:10] += 0.5 * h * acc[7:10]
+        if touched and delta <= 0.0:
+            break
+    return ref.observables(case, law, y)
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--ks", default="50", help="steps per contact, comma-separated (default 50)")
+    ap.add_argument("--variants", default="half,predicted", help="half, predicted (comma-separated)")
+    ap.add_argument("--phases", type=int, default=8, help="contact-start phases per case (default 8)")
+    a = ap.parse_args()
+    try:
+        ks = [float(k) for k in a.ks.split(",")]
+    except ValueError:
+        sys.exit(f"oblique_scheme.py: --ks {a.ks!r}: expected numbers separated by commas")
+    variants = a.variants.split(",")
+    for v in variants:
+        if v not in ("half", "predicted"):
+            sys.exit(f"oblique_scheme.py: --variants: unknown variant {v!r} (half, predicted)")
+    if a.phases < 1:
+        sys.exit("oblique_scheme.py: --phases must be at least 1")
+    seen, cases = set(), []
+    for c in ref.accuracy_cases() + ref.test_cases():
+        if c.name not in seen:
+            seen.add(c.name)
+            cases.append(c)
+    phases = [i / a.phases for i in range(a.phases)]
+    sq = {}
+    print("worst over phases: e_t error, omega' error, max E'/E")
+    for c in cases:
+        law, y_ref, _, _ = ref.solve(c)
+        r0 = ref.observables(c, law, y_ref)
+        cells = []
+        for v in variants:
+            for k in ks:
+                runs = [run(c, k, p, v) for p in phases]
+                errs = {q: [(r[q] - r0[q]) / abs(r0[q]) for r in runs] for q in ("e_t", "omega")}
+                for q, e in errs.items():
+                    sq.setdefault((v, k, q), []).extend(e)
+                cells.append(f"{v} k={k:g}: {100 * max(map(abs, errs['e_t'])):.2f}% "
+                             f"{100 * max(map(abs, errs['omega'])):.2f}% {max(r['energy'] for r in runs):.4f}")
+        print(f"{c.name:18s} " + " | ".join(cells), flush=True)
+    print("RMS over cases and phases:")
+    for (v, k, q), e in sorted(sq.items()):
+        print(f"  {v:9s} k={k:<5g} {q:6s} {math.sqrt(sum(x * x for x in e) / len(e)):.3e}")
+
+
+if __name__ == "__main__":
+    main()
