@@ -14,7 +14,8 @@ does. Variants of what the dashpots see:
              and the event times still use it).
 
 Prints, per case, the worst relative error over the phases in e_t and omega' and the largest
-E'/E, for every steps-per-contact k; then the RMS error over cases and phases per k.
+E'/E, for every steps-per-contact k (with --per-phase, the signed error of every phase); then the
+RMS error over cases and phases per k.
 
   "$(bash tools/vibrodem_python.sh)" tools/oblique_scheme.py --ks 25,50,100,200 --variants half,predicted
 """
@@ -120,6 +121,9 @@ def main():
     ap.add_argument("--ks", default="50", help="steps per contact, comma-separated (default 50)")
     ap.add_argument("--variants", default="half,predicted", help="half, predicted (comma-separated)")
     ap.add_argument("--phases", type=int, default=8, help="contact-start phases per case (default 8)")
+    ap.add_argument("--cases", help="only these cases (comma-separated names, e.g. wall_5_+0,wall_20_+0.5)")
+    ap.add_argument("--per-phase", action="store_true",
+                    help="print the signed error of every phase instead of the worst one")
     a = ap.parse_args()
     try:
         ks = [float(k) for k in a.ks.split(",")]
@@ -136,9 +140,17 @@ def main():
         if c.name not in seen:
             seen.add(c.name)
             cases.append(c)
+    if a.cases:
+        wanted = a.cases.split(",")
+        unknown = [n for n in wanted if n not in seen]
+        if unknown:
+            sys.exit(f"oblique_scheme.py: --cases: unknown case(s) {', '.join(unknown)} "
+                     f"(known: {', '.join(c.name for c in cases)})")
+        cases = [c for c in cases if c.name in wanted]
     phases = [i / a.phases for i in range(a.phases)]
     sq = {}
-    print("worst over phases: e_t error, omega' error, max E'/E")
+    if not a.per_phase:
+        print("worst over phases: e_t error, omega' error, max E'/E")
     for c in cases:
         law, y_ref, _, _ = ref.solve(c)
         r0 = ref.observables(c, law, y_ref)
@@ -149,9 +161,15 @@ def main():
                 errs = {q: [(r[q] - r0[q]) / abs(r0[q]) for r in runs] for q in ("e_t", "omega")}
                 for q, e in errs.items():
                     sq.setdefault((v, k, q), []).extend(e)
+                if a.per_phase:
+                    for q in ("e_t", "omega"):
+                        print(f"{c.name:18s} {v:9s} k={k:<5g} {q:6s} [%] "
+                              + " ".join(f"{100 * x:+.2f}" for x in errs[q]))
+                    continue
                 cells.append(f"{v} k={k:g}: {100 * max(map(abs, errs['e_t'])):.2f}% "
                              f"{100 * max(map(abs, errs['omega'])):.2f}% {max(r['energy'] for r in runs):.4f}")
-        print(f"{c.name:18s} " + " | ".join(cells), flush=True)
+        if not a.per_phase:
+            print(f"{c.name:18s} " + " | ".join(cells), flush=True)
     print("RMS over cases and phases:")
     for (v, k, q), e in sorted(sq.items()):
         print(f"  {v:9s} k={k:<5g} {q:6s} {math.sqrt(sum(x * x for x in e) / len(e)):.3e}")
