@@ -58,8 +58,9 @@ target_compile_definitions(vibrodem_core PRIVATE ${HDF5_C_DEFINITIONS}
   VIBRODEM_VERSION="${PROJECT_VERSION}")
 # -fno-trapping-math on the pair pass: the compiler may evaluate a comparison that the source
 # guards by another (the touch law's flags), so the loop over the contacts with an onset event
-# if-converts and vectorises; values are unchanged (no reassociation, no new contractions):
-# tests/unit/test_reference_forces.cpp compares the pass with the scalar evaluator to the bit.
+# if-converts and vectorises; values are unchanged (no reassociation, no new contractions: the
+# trajectories of perf_configs/n400.toml and n800_random.toml were bitwise the same with and
+# without it, and the thread- and kernel-identity tests check the bits on every build).
 set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/src/engine/pair_pass.cpp
   PROPERTIES COMPILE_OPTIONS -fno-trapping-math)
 # Issue 13: a scene file's defaults are examples/default.toml itself, compiled in (one source of truth).

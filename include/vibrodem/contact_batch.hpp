@@ -22,8 +22,9 @@ struct ContactBatch {
   std::vector<double> spring;    // tangential spring valid for this step (else 0)
   std::vector<double> dvx, dvz;  // v_a - v_c
   std::vector<double> spin;      // R_a w_a + R_c w_c
-  // Results: force on the first disk (x, z), torques R_a f_t and R_c f_t, new spring,
-  // and the overlap where it breaks safety.max_overlap (else 0).
+  // Results: force on the first disk (x, z), torques R_a f_t and R_c f_t (the one-size
+  // kernels leave tc unwritten: it equals ta), new spring, and the overlap where it breaks
+  // safety.max_overlap (else 0).
   std::vector<double> px, pz, ta, tc, spring_new, overlap;
   // 1 where the contact has an event of contact.onset = "touch" in this step (it starts or
   // ends, or its Coulomb cone closes): stage 2 evaluates those once more with the event
