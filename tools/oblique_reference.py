@@ -310,48 +310,59 @@ def write(cases, path):
 
 
 # --- cross-check: tiny-step explicit integration of the same law (classic projection) ------
-def explicit(c, steps_per_contact):
-    """Velocity Verlet with half-step velocities in the forces and the Cundall-Strack
-    projection at every step, started 1.5 steps before the touch (the engine's scheme,
-    written again here without any onset treatment)."""
+def verlet_impact(c, steps_per_contact, back_steps, contact_force):
+    """The impact integrated with velocity Verlet at h = t_c / steps_per_contact (half kick,
+    drift, forces at the new positions, half kick), started back_steps steps before the touch.
+    contact_force(law, y, acc, xi, h) -> (f_n, f_t, xi) gives the contact's force at each
+    in-contact step (y: positions and half-step velocities; acc: the previous step's rates).
+    Returns the observables after the separation."""
     law, y = touch_state(c)
     t_c = math.pi / math.sqrt(K_N / law.m_eff - GAMMA_N ** 2 / 4)
     h = t_c / steps_per_contact
-    # back off 1.5 h along the free flight
-    y = y.copy()
-    y[0] -= 1.5 * h * y[2]
-    y[1] -= 1.5 * h * y[3]
+    y = y.copy()  # back off along the free flight
+    y[0:2] -= back_steps * h * y[2:4]
     if not law.wall:
-        y[5] -= 1.5 * h * y[7]
-        y[6] -= 1.5 * h * y[8]
-    xi, in_contact, force = 0.0, False, (0.0, 0.0)
-    touched = False
+        y[5:7] -= back_steps * h * y[7:9]
+    xi, force, touched = 0.0, (0.0, 0.0), False
     for _ in range(int(50 * steps_per_contact)):
-        dy, _, _ = law.rates(y, *force)
-        y[2:5] += 0.5 * h * dy[2:5]
-        y[7:10] += 0.5 * h * dy[7:10]
+        acc, _, _ = law.rates(y, *force)
+        y[2:5] += 0.5 * h * acc[2:5]
+        y[7:10] += 0.5 * h * acc[7:10]
         y[0:2] += h * y[2:4]
         y[5:7] += h * y[7:9]
         delta = law.kin(y)[3]
         if delta > 0:
             touched = True
-            f_n = law.f_n(y)
-            v_t = law.kin(y)[7]
-            s = xi + v_t * h
-            free = -K_T * s - GAMMA_T * law.m_eff * v_t
-            cap = MU * abs(f_n)
-            if abs(free) > cap:
-                free = math.copysign(cap, free)
-                s = -(free + GAMMA_T * law.m_eff * v_t) / K_T
-            xi, force = s, (f_n, free)
+            f_n, f_t, xi = contact_force(law, y, acc, xi, h)
+            force = (f_n, f_t)
         else:
             xi, force = 0.0, (0.0, 0.0)
-        dy, _, _ = law.rates(y, *force)
-        y[2:5] += 0.5 * h * dy[2:5]
-        y[7:10] += 0.5 * h * dy[7:10]
+        acc, _, _ = law.rates(y, *force)
+        y[2:5] += 0.5 * h * acc[2:5]
+        y[7:10] += 0.5 * h * acc[7:10]
         if touched and delta <= 0:
             break
     return observables(c, law, y)
+
+
+def classic_force(law, y, acc, xi, h):
+    """The Cundall-Strack projection at every step, half-step velocities in the forces."""
+    f_n = law.f_n(y)
+    v_t = law.kin(y)[7]
+    s = xi + v_t * h
+    free = -K_T * s - GAMMA_T * law.m_eff * v_t
+    cap = MU * abs(f_n)
+    if abs(free) > cap:
+        free = math.copysign(cap, free)
+        s = -(free + GAMMA_T * law.m_eff * v_t) / K_T
+    return f_n, free, s
+
+
+def explicit(c, steps_per_contact):
+    """Velocity Verlet with half-step velocities in the forces and the Cundall-Strack
+    projection at every step, started 1.5 steps before the touch (the engine's scheme,
+    written again here without any onset treatment)."""
+    return verlet_impact(c, steps_per_contact, 1.5, classic_force)
 
 
 def crosscheck(ks):

@@ -80,40 +80,18 @@ def touch_law(delta, v_n, v_t, v_n_damp, v_t_damp, m_eff, xi, dt):
 
 def run(case, k, phase, variant):
     """The impact at dt = t_c / k, started (2 + phase) steps before the touch; observables."""
-    law, y = ref.touch_state(case)
-    t_c = math.pi / math.sqrt(K_N / law.m_eff - GAMMA_N ** 2 / 4)
-    h = t_c / k
-    y = y.copy()
-    back = (2.0 + phase) * h
-    y[0:2] -= back * y[2:4]
-    if not law.wall:
-        y[5:7] -= back * y[7:9]
-    xi, force, touched = 0.0, (0.0, 0.0), False
-    for _ in range(int(50 * k)):
-        acc, _, _ = law.rates(y, *force)
-        y[2:5] += 0.5 * h * acc[2:5]
-        y[7:10] += 0.5 * h * acc[7:10]
-        y[0:2] += h * y[2:4]
-        y[5:7] += h * y[7:9]
+
+    def force(law, y, acc, xi, h):
         _, _, _, delta, _, _, v_n, v_t = law.kin(y)
-        if delta > 0.0:
-            touched = True
-            v_n_damp, v_t_damp = v_n, v_t
-            if variant == "predicted":
-                yp = y.copy()
-                yp[2:5] += 0.5 * h * acc[2:5]
-                yp[7:10] += 0.5 * h * acc[7:10]
-                v_n_damp, v_t_damp = law.kin(yp)[6:8]
-            f_n, f_t, xi = touch_law(delta, v_n, v_t, v_n_damp, v_t_damp, law.m_eff, xi, h)
-            force = (f_n, f_t)
-        else:
-            xi, force = 0.0, (0.0, 0.0)
-        acc, _, _ = law.rates(y, *force)
-        y[2:5] += 0.5 * h * acc[2:5]
-        y[7:10] += 0.5 * h * acc[7:10]
-        if touched and delta <= 0.0:
-            break
-    return ref.observables(case, law, y)
+        v_n_damp, v_t_damp = v_n, v_t
+        if variant == "predicted":
+            yp = y.copy()
+            yp[2:5] += 0.5 * h * acc[2:5]
+            yp[7:10] += 0.5 * h * acc[7:10]
+            v_n_damp, v_t_damp = law.kin(yp)[6:8]
+        return touch_law(delta, v_n, v_t, v_n_damp, v_t_damp, law.m_eff, xi, h)
+
+    return ref.verlet_impact(case, k, 2.0 + phase, force)
 
 
 def main():
