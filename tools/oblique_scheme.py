@@ -34,28 +34,29 @@ except ImportError as e:
 K_N, K_T, GAMMA_N, GAMMA_T, MU = ref.K_N, ref.K_T, ref.GAMMA_N, ref.GAMMA_T, ref.MU
 
 
-def touch_law(delta, v_n, v_t, v_n_damp, v_t_damp, m_eff, xi, dt):
+def touch_law(delta, v_n, v_t, v_n_damp, v_t_damp, m_eff, xi, dt, rules="engine"):
     """One step of the touch-onset law; v_n, v_t move the contact (events, spring), v_n_damp and
     v_t_damp are what the dashpots see. Returns (F_n, F_t, xi)."""
     f_raw = K_N * delta - GAMMA_N * m_eff * v_n_damp
     f_n = f_raw
     damping = GAMMA_T * m_eff * v_t_damp
     fresh = xi == 0.0
-    starts = -v_n * dt > delta
+    starts = -v_n * dt * (1.0 + 1.0 / 64) > delta if rules == "cone" else -v_n * dt > delta
     ends = v_n * dt > delta
     k_step = K_N * (v_n * dt)
     closed = f_raw <= 0.0 and f_raw + k_step > 0.0
     closes = 0.0 < f_raw < k_step
     inv_v = 1.0 / (abs(v_n) if (starts or ends or closed or closes) else 1.0)
     until = delta * inv_v
-    tau = until if starts else dt
+    tau = min(until, dt) if starts else dt
     delta_0 = 0.0 if starts else delta + v_n * dt
     cone_0 = MU * abs(K_N * delta_0 - GAMMA_N * m_eff * v_n_damp)
     xi_touch = -(math.copysign(cone_0, -damping) + damping) / K_T if abs(damping) > cone_0 else 0.0
+    theta = -f_raw * inv_v / K_N  # since the cone closed (when closed)
     if fresh:
         xi_0, span = xi_touch, tau
     elif closed:
-        xi_0, span = -damping / K_T, -f_raw * inv_v / K_N
+        xi_0, span = -damping / K_T, theta
     else:
         xi_0, span = xi, dt
     s = xi_0 + v_t * span
@@ -74,22 +75,51 @@ def touch_law(delta, v_n, v_t, v_n_damp, v_t_damp, m_eff, xi, dt):
         b = until - 0.5 * dt
     else:
         b = 0.0
+    through = K_T * abs(v_t) >= MU * K_N * v_n  # the spring outruns the reopening cone
+    if rules == "cone" and (closes or closed) and not through:
+        # The impulse of this step's kick window, [-dt/2, dt/2] around it, extended back to a
+        # touch and on to a separation that comes before the next step. Where the cone closes
+        # (theta_c after this step) F_t = min(F0, c (theta_c - s)), c = mu k_n v_n, F0 the free
+        # force of this step; from the close on the restarted spring gives r (s - theta_c),
+        # r = min(k_t |v_t|, c). After a close theta before it, F_t = r (s + theta).
+        c = MU * K_N * v_n
+        r = min(K_T * abs(v_t), c)
+        s_end = until if (ends and not slide) else 0.5 * dt
+        if closes:
+            f0 = abs(f_free)
+            t_max = theta_c + (tau if (fresh and starts) else 0.5 * dt)
+            t_b = f0 / c
+            imp = 0.5 * c * t_max * t_max if t_b >= t_max else f0 * (t_max - 0.5 * t_b)
+            if s_end > theta_c:
+                imp += 0.5 * r * (s_end - theta_c) ** 2
+        else:
+            lo = max(theta - 0.5 * dt, 0.0)
+            hi = s_end + theta
+            imp = 0.5 * r * (hi * hi - lo * lo)
+        f_w = imp / dt
+        return f_n, math.copysign(f_w, f_t), xi
+    if rules == "cone":
+        b = until - 0.5 * dt if (ends and not slide) else 0.0
     f_w = abs(f_t) * (1.0 + (a + b) / dt)
     return f_n, math.copysign(min(f_w, cone), f_t), xi
 
 
-def run(case, k, phase, variant):
+def run(case, k, phase, variant, rules="engine"):
     """The impact at dt = t_c / k, started (2 + phase) steps before the touch; observables."""
 
     def force(law, y, acc, xi, h):
         _, _, _, delta, _, _, v_n, v_t = law.kin(y)
         v_n_damp, v_t_damp = v_n, v_t
-        if variant == "predicted":
+        if variant in ("predicted", "predicted_t", "all_predicted"):
             yp = y.copy()
             yp[2:5] += 0.5 * h * acc[2:5]
             yp[7:10] += 0.5 * h * acc[7:10]
-            v_n_damp, v_t_damp = law.kin(yp)[6:8]
-        return touch_law(delta, v_n, v_t, v_n_damp, v_t_damp, law.m_eff, xi, h)
+            v_n_p, v_t_damp = law.kin(yp)[6:8]
+            if variant != "predicted_t":
+                v_n_damp = v_n_p
+            if variant == "all_predicted":
+                v_n, v_t = v_n_damp, v_t_damp
+        return touch_law(delta, v_n, v_t, v_n_damp, v_t_damp, law.m_eff, xi, h, rules)
 
     return ref.verlet_impact(case, k, 2.0 + phase, force)
 
@@ -102,6 +132,8 @@ def main():
     ap.add_argument("--cases", help="only these cases (comma-separated names, e.g. wall_5_+0,wall_20_+0.5)")
     ap.add_argument("--per-phase", action="store_true",
                     help="print the signed error of every phase instead of the worst one")
+    ap.add_argument("--rules", default="engine", choices=("engine", "cone"),
+                    help="event rules: the engine's (default) or the cone integral at a closing cone")
     a = ap.parse_args()
     try:
         ks = [float(k) for k in a.ks.split(",")]
@@ -109,7 +141,7 @@ def main():
         sys.exit(f"oblique_scheme.py: --ks {a.ks!r}: expected numbers separated by commas")
     variants = a.variants.split(",")
     for v in variants:
-        if v not in ("half", "predicted"):
+        if v not in ("half", "predicted", "predicted_t", "all_predicted"):
             sys.exit(f"oblique_scheme.py: --variants: unknown variant {v!r} (half, predicted)")
     if a.phases < 1:
         sys.exit("oblique_scheme.py: --phases must be at least 1")
@@ -135,7 +167,7 @@ def main():
         cells = []
         for v in variants:
             for k in ks:
-                runs = [run(c, k, p, v) for p in phases]
+                runs = [run(c, k, p, v, a.rules) for p in phases]
                 errs = {q: [(r[q] - r0[q]) / abs(r0[q]) for r in runs] for q in ("e_t", "omega")}
                 for q, e in errs.items():
                     sq.setdefault((v, k, q), []).extend(e)
