@@ -38,7 +38,8 @@ struct ContactForce {
 // over a step of free flight):
 //  - touch: a contact without a spring from the previous step (xi == 0 on entry: the
 //    callers pass 0 for a new contact) touched tau = delta / (-v_n) before this step
-//    (tau = dt when that points before the step's start or the disks do not approach).
+//    (tau = dt when that points before the step's start, to 1/64 of a step, or the disks
+//    do not approach).
 //    Its spring starts there, with the Coulomb cone of that moment (overlap
 //    delta_0 = delta + v_n tau, 0 at the touch):
 //      xi_0 = 0 projected onto |F_t| <= mu |k_n delta_0 - gamma_n m_eff v_n|,
@@ -51,15 +52,18 @@ struct ContactForce {
 //  - impulses: a step's force acts over its kick window [t - dt/2, t + dt/2] (velocity
 //    Verlet). The tangential force jumps at the touch (the dashpot) and at the separation,
 //    and falls to 0 within a fraction of a step where the cone closes; the step that sees
-//    such an event weights F_t by w = (a + b) / dt, the time of the window (extended to
-//    the event) in which the force acts: a = tau at a touch (else dt/2); b = sigma =
-//    delta / v_n when the contact ends before the next step sticking, (theta_c + theta_b)/2
-//    when the cone closes theta_c = F_n / (k_n v_n) after this step, having bound |F_t|
-//    theta_b after it (the cone shrinks linearly to 0), and the contact sticks again after
-//    (k_t |v_t| < mu k_n v_n), else dt/2. A sliding F_t = mu |F_n| follows F_n, which is not
-//    weighted (e_n and t_c are the classic ones); the weighted force stays inside the cone.
-//    Each rule removes an error of order dt; together the oblique cases of
-//    tests/data/oblique_reference.csv are within 1 % at dt = t_c/50 at every phase.
+//    such an event applies the impulse of its window (extended back to a touch inside it
+//    and on to a separation before the next step), divided by dt: |F_t| over the window
+//    at a touch or a separation; min(F0, c (theta_c - s)) up to a close theta_c =
+//    F_n / (k_n v_n) after the step (the cone, c = mu k_n v_n, shrinking linearly onto the
+//    free force F0) and the restarted force r (s - theta_c) after it, r = k_t |v_t|;
+//    r (s + theta) in the step after a close theta before it. A sliding F_t = mu |F_n|
+//    follows F_n, whose separation is not extended (e_n and t_c are the classic ones), and
+//    so does a contact that slides through the close (k_t |v_t| >= c).
+//    With the velocities the engine gives the dashpots under this onset (the full-step
+//    velocity predicted from the last acceleration, engine/integrator.hpp), the oblique
+//    cases of tests/data/oblique_reference.csv are within 1 % at dt = t_c/50 at every
+//    contact-start phase (docs/accuracy.md).
 // With kStep (the classic start) the first projection uses this step's cone, larger by
 // mu k_n delta: with k_t << k_n the spring starts far too short whenever a contact starts
 // by sliding, and that error lives through the contact; the closing cone is seen only by a
@@ -147,15 +151,19 @@ struct LinearSpringDashpot {
     // so the loop over the marked contacts if-converts and runs lane-parallel (with
     // -fno-trapping-math on src/engine/pair_pass.cpp, CMakeLists.txt).
     const bool fresh = xi == 0.0;
-    const bool starts = approach * dt > g.delta;  // the touch lies inside this step
-    const bool ends = g.v_n * dt > g.delta;       // the separation, before the next step
-    const double k_step = k_n * (g.v_n * dt);     // what F_n changes by in a step
+    // The touch lies inside this step. A fresh contact touched after the previous step, so a
+    // touch computed up to 1/64 of a step before this step's start is taken as at its start:
+    // delta / |v_n| is the touch time only to first order in the turn of the normal over the
+    // step (a pair passing at an offset), which can put it a hair before the start.
+    const bool starts = approach * dt * (1.0 + 1.0 / 64.0) > g.delta;
+    const bool ends = g.v_n * dt > g.delta;    // the separation, before the next step
+    const double k_step = k_n * (g.v_n * dt);  // what F_n changes by in a step
     const bool closed = (f_raw <= 0.0) & (f_raw + k_step > 0.0);  // the cone closed in it
     const bool closes = (f_raw > 0.0) & (f_raw < k_step);         // before the next
     // 1/|v_n| (one division): delta/|v_n| is tau at a touch, sigma at the separation.
     const double inv_v = 1.0 / ((starts | ends | closed | closes) ? std::fabs(g.v_n) : 1.0);
     const double until = g.delta * inv_v;
-    const double tau = starts ? until : dt;
+    const double tau = starts ? (until < dt ? until : dt) : dt;
     const double f_max_0 = mu * std::fabs(normal_at(starts ? 0.0 : g.delta - approach * dt, g));
     const bool slide_0 = std::fabs(damping) > f_max_0;
     const double xi_touch = slide_0 ? -(std::copysign(f_max_0, -damping) + damping) * inv_k_t : 0.0;
@@ -170,20 +178,43 @@ struct LinearSpringDashpot {
     const double s_cap = -(f_cap + damping) * inv_k_t;
     xi = slide ? s_cap : s;
     const double f_t = slide ? f_cap : f_free;
-    // The window of this step in which F_t acts.
+    // The impulse of this step's kick window [-dt/2, dt/2] (velocity Verlet), extended back
+    // to a touch inside it and on to a separation before the next step (the force of a
+    // sliding contact follows mu |F_n|, whose separation the classic F_n has: not extended),
+    // divided by dt. Where the cone closes theta_c = F_n / (k_n v_n) after this step the
+    // force is min(F0, c (theta_c - s)) up to the close (F0 = |f_free|, c = mu k_n v_n: the
+    // cone shrinking linearly) and r (s - theta_c) after it, r = k_t |v_t| (the restarted
+    // spring); in the step after a close theta before it, r (s + theta), from the close or
+    // the window's start.
+    const double a = (fresh & starts) ? tau : 0.5 * dt;  // the window reaches back this far
+    const double s_end = (ends & !slide) ? until : 0.5 * dt;  // and on to this
+    const double c = mu * k_n * g.v_n;
+    // The spring outruns the reopening cone (k_t |v_t| >= c): the contact slides through the
+    // close with F_t = mu |F_n|, like F_n not weighted (F_t stays mu |F_n| at every step).
+    const bool through = k_t * std::fabs(g.v_t) >= c;
+    const double r = clamp_normal ? 0.0 : k_t * std::fabs(g.v_t);  // a clamped F_n: no cone
+    const bool window = (closes | closed) & !through;
     const double theta_c = f_raw * inv_v * inv_k_n;  // until the cone closes (when closes)
-    const double bound_in = theta_c - std::fabs(f_t) * inv_v * inv_mu_k_n;
-    const double theta_b = bound_in > 0.0 ? bound_in : 0.0;
-    // w - 1 = (a - dt/2 + b - dt/2) / dt: exactly 1 in a step without an event.
-    // A contact that slides follows mu |F_n|, whose separation the classic F_n has (no
-    // weight at its end); one that slides on after the cone closes (the free force outruns the
-    // reopening cone, k_t |v_t| > mu k_n v_n) follows mu |F_n| through the kink (no weight).
-    const bool resticks = k_t * std::fabs(g.v_t) < mu * k_n * g.v_n;
-    const double a = (fresh & starts) ? tau - 0.5 * dt : 0.0;
-    const double b = (closes & resticks) ? 0.5 * (theta_c + theta_b - dt)
-                                         : ((ends & !slide) ? until - 0.5 * dt : 0.0);
-    const double f_w = std::fabs(f_t) * (1.0 + (a + b) * inv_dt);
-    return {f_n, std::copysign(f_w < f_max ? f_w : f_max, f_t)};
+    const double f0 = std::fabs(f_free);
+    const double t_max = theta_c + a;  // from the window's start to the close
+    // The cone reaches F0 f0 / c before the close (c > 0 where the cone closes; with mu = 0
+    // it is the first branch, 0).
+    const bool cone_bound = f0 >= c * t_max;
+    const double shrink =
+        cone_bound ? 0.5 * c * t_max * t_max : f0 * (t_max - 0.5 * f0 / (c > 0.0 ? c : 1.0));
+    const double after_c = s_end > theta_c ? s_end - theta_c : 0.0;
+    const double start_r = theta > 0.5 * dt ? theta - 0.5 * dt : 0.0;
+    const double reach_r = s_end + theta;
+    const double i_closes = shrink + 0.5 * r * after_c * after_c;
+    const double i_closed = 0.5 * r * (reach_r * reach_r - start_r * start_r);
+    // Elsewhere the force is |F_t| over the window from -a to s_end: |F_t| w with w exactly 1
+    // in a step without an event (the classic law's bits).
+    const double w = 1.0 + ((a - 0.5 * dt) + (s_end - 0.5 * dt)) * inv_dt;
+    const double f_w = !window ? std::fabs(f_t) * w : (closes ? i_closes : i_closed) * inv_dt;
+    // The plain window stays inside this step's cone; a closing cone's impulse may not: it
+    // comes from a window in which the cone was wider than at this step (it stays inside
+    // mu times the integral of |F_n| over the window, F_n linear in it).
+    return {f_n, std::copysign(window | (f_w < f_max) ? f_w : f_max, f_t)};
   }
 };
 

@@ -150,8 +150,42 @@ void kick_drift(Engine& e, int b0, int b1, const BoxState& next_box, double& max
   double* __restrict mirror_xz = e.mirrors.xz.data();
   double* __restrict mirror_vw = e.mirrors.vw.data();
   double worst = max_d2;
+  // EngineParams::predict (Verlet): the columns carry v(t + dt/2), the mirror gets the
+  // forces' prediction of the next step, one kick more with the forces of this one.
+  const bool predict = I::kKicks == 2 && e.params.predict;
+  double* __restrict col_vx = e.p.vx.data();
+  double* __restrict col_vz = e.p.vz.data();
+  double* __restrict col_w = e.p.omega.data();
   for (int band = b0; band < b1; ++band) {
     const std::size_t lo = e.split.begin_of(band), hi = e.split.begin_of(band + 1);
+    if (predict) {
+#pragma omp simd reduction(max : worst)
+      for (std::size_t i = lo; i < hi; ++i) {
+        const double im = F::kUniform ? u.inv_mass : inv_m[i];
+        double ux = col_vx[i], uz = col_vz[i];
+        for (int k = 0; k < I::kKicks; ++k) {
+          ux = kicked(ux, fx[i], im, kick);
+          uz = kicked(uz, fz[i], im, kick);
+        }
+        col_vx[i] = ux;
+        col_vz[i] = uz;
+        mirror_vw[4 * i] = kicked(ux, fx[i], im, kick);
+        mirror_vw[4 * i + 1] = kicked(uz, fz[i], im, kick);
+        if constexpr (F::kFriction) {
+          const double ii = F::kUniform ? u.inv_inertia : inv_i[i];
+          double w = col_w[i];
+          for (int k = 0; k < I::kKicks; ++k) w = kicked(w, tq[i], ii, kick);
+          col_w[i] = w;
+          mirror_vw[4 * i + 2] = kicked(w, tq[i], ii, kick);
+        }
+        const double nx = mirror_xz[2 * i] + ux * dt, nz = mirror_xz[2 * i + 1] + uz * dt;
+        mirror_xz[2 * i] = nx;
+        mirror_xz[2 * i + 1] = nz;
+        const double dx = nx - x0[i], dz = nz - z0[i];
+        const double d2 = dx * dx + dz * dz;
+        worst = d2 > worst ? d2 : worst;
+      }
+    } else {
 #pragma omp simd reduction(max : worst)
     for (std::size_t i = lo; i < hi; ++i) {
       const double im = F::kUniform ? u.inv_mass : inv_m[i];
@@ -174,6 +208,7 @@ void kick_drift(Engine& e, int b0, int b1, const BoxState& next_box, double& max
       const double dx = nx - x0[i], dz = nz - z0[i];
       const double d2 = dx * dx + dz * dz;
       worst = d2 > worst ? d2 : worst;
+    }
     }
     // The wall marks in a loop of their own: a byte column in the loop above would make
     // the compiler vectorise it 64 disks at a time (spilling).

@@ -42,6 +42,7 @@ EngineParams params_of(const Scene& s, const Derived& derived) {
   e.kicks = s.time.integrator == IntegratorKind::kSemiImplicitEuler ? Kicks::kSemiImplicitEuler
             : s.time.integrator == IntegratorKind::kGear4           ? Kicks::kForcesOnly
                                                                     : Kicks::kVelocityVerlet;
+  e.predict = e.kicks == Kicks::kVelocityVerlet && s.contact.onset == ContactOnset::kTouch;
   e.pair_model = LinearSpringDashpot::from(s.contact);
   e.wall_model = LinearSpringDashpot::from(s.wall);
   return e;
@@ -94,7 +95,7 @@ void Engine::rebuild(bool resort, SpringClock c) {
   if (resort) {
     cells.build(p.x.data(), p.z.data(), n);
     p.permute(cells.order(), scratch_d, scratch_i, scratch_u8);
-    mirrors.fill(p, 0, n);
+    mirrors.fill(p, 0, n, params.predict ? 0.5 * params.dt : 0.0);
     rebuilds_since_resort = 0;
   }
   list.build(p.x.data(), p.z.data(), p.radius.data(), n, params.skin, cells);

@@ -115,7 +115,7 @@ void StepRegion::run_thread(Engine& e, int tid, std::int64_t step0, std::int64_t
     barrier_.wait(th.sense);
     if (any_fault()) {
       if (tid == 0) done = s;  // the failed step counts as done
-      e.mirrors.store(e.p, th.slot_begin(e), th.slot_end(e));
+      e.mirrors.store(e.p, th.slot_begin(e), th.slot_end(e), !e.params.predict);
       return;
     }
     rebuild_if_due(e, th, s);
@@ -128,7 +128,7 @@ void StepRegion::run_thread(Engine& e, int tid, std::int64_t step0, std::int64_t
   if (tid == 0) done = steps;
   // The thread's disks of the columns filled back from the mirrors (its bands as they are
   // now: a rebuild may move the band edges).
-  e.mirrors.store(e.p, th.slot_begin(e), th.slot_end(e));
+  e.mirrors.store(e.p, th.slot_begin(e), th.slot_end(e), !e.params.predict);
   if (any_fault()) return;
   close_batch<F, I>(e, th);
 }
@@ -151,7 +151,8 @@ void StepRegion::open_batch(Engine& e, Thread& th, std::int64_t step0) noexcept 
       max_d2 = std::max(max_d2, dx * dx + dz * dz);
     }
   }
-  e.mirrors.fill(p, th.slot_begin(e), th.slot_end(e));
+  e.mirrors.fill(p, th.slot_begin(e), th.slot_end(e),
+                 e.params.predict ? I::kick_time(dt) : 0.0);
   th.slot->max_d2_by_parity[1] = max_d2;  // read by step 0
   mark_near_walls(e, th.band_first, th.band_last, static_cast<double>(step0 + 1) * dt);
 }
@@ -167,7 +168,8 @@ void StepRegion::rebuild_if_due(Engine& e, Thread& th, std::int64_t s) noexcept 
   if (!(worst > 0.25 * e.params.skin * e.params.skin)) return;
   barrier_.wait(th.sense);  // everyone has read the maxima before they change
   if (th.tid == 0) {
-    e.mirrors.store(e.p, 0, e.p.size());  // the list is built (and re-sorted) from the columns
+    // the list is built (and re-sorted) from the columns
+    e.mirrors.store(e.p, 0, e.p.size(), !e.params.predict);
     e.rebuild(e.resort_due(), th.clock);
   }
   barrier_.wait(th.sense);

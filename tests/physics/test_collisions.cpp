@@ -182,7 +182,42 @@ struct ImpactRun {
   int steps = 0, capped = 0;     // steps in contact, and those with |F_t| = mu |F_n|
   double worst_excess = 0;       // max (|F_t| - mu |F_n|) over the contact (must be <= 0)
   double min_slip = 1e300;       // min of v_x + R omega during the contact
+  std::vector<double> f_n, f_t;  // each step's forces
+  double dt = 0;
 };
+
+// Integral of |F| over a window of length len in which F runs linearly from a to b.
+double abs_linear_integral(double a, double b, double len) {
+  if ((a >= 0) == (b >= 0)) return 0.5 * std::fabs(a + b) * len;
+  return 0.5 * (a * a + b * b) / std::fabs(a - b) * len;
+}
+
+// The Coulomb bound with the touch onset's closing cone (include/vibrodem/contact_model.hpp):
+// the steps k, k + 1 between which F_n changes sign apply the impulse of their kick
+// windows, which may exceed mu |F_n| dt at the step (the cone is wider in the window than at
+// the step, and |F_n| has its kink there); their tangential impulse must stay inside mu
+// times the integral of |F_n| over the two windows, F_n linear through them. Every other
+// step: |F_t| <= mu |F_n|. Returns the largest excess (<= 0 when the bound holds) and
+// counts the step pairs checked in `closes`.
+double coulomb_excess(const ImpactRun& r, double mu, int& closes) {
+  const double dt = r.dt;
+  double worst = -1e300;
+  const std::size_t n = r.f_n.size();
+  std::vector<bool> at_close(n, false);
+  closes = 0;
+  for (std::size_t k = 0; k + 1 < n; ++k) {
+    if ((r.f_n[k] > 0) == (r.f_n[k + 1] > 0)) continue;
+    at_close[k] = at_close[k + 1] = true;
+    ++closes;
+    const double a = r.f_n[k], b = r.f_n[k + 1], half = 0.5 * (b - a);
+    const double cone = mu * (abs_linear_integral(a - half, a, 0.5 * dt) + abs_linear_integral(a, b, dt) +
+                              abs_linear_integral(b, b + half, 0.5 * dt));
+    worst = std::max(worst, (std::fabs(r.f_t[k]) + std::fabs(r.f_t[k + 1])) * dt - cone);
+  }
+  for (std::size_t k = 0; k < n; ++k)
+    if (!at_close[k]) worst = std::max(worst, std::fabs(r.f_t[k]) - mu * std::fabs(r.f_n[k]));
+  return worst;
+}
 
 ImpactRun oblique_impact(double vx0, double vz0, double mu) {
   Scene s = list_scene({disk(0.0, -49.5 + 0.3 * -vz0 * 4.4e-5, vx0, vz0)});
@@ -192,6 +227,7 @@ ImpactRun oblique_impact(double vx0, double vz0, double mu) {
   const auto& p = sim.particles();
   const double R = 0.5;
   ImpactRun r;
+  r.dt = sim.dt();
   const auto overlap = [&] { return p.radius[0] - (p.z[0] - sim.box().z_bottom); };
   const ContactRun run = follow_contact(sim, overlap, 100000, [&] {
     // Gravity 0 and a floor normal e_z: F_n = F_z and the tangential force is F_x.
@@ -200,6 +236,8 @@ ImpactRun oblique_impact(double vx0, double vz0, double mu) {
     const double excess = std::fabs(f_t) - mu * std::fabs(f_n);
     if (std::fabs(excess) <= 1e-9 * (1.0 + std::fabs(f_n))) ++r.capped;
     r.worst_excess = std::max(r.worst_excess, excess);
+    r.f_n.push_back(f_n);
+    r.f_t.push_back(f_t);
     r.min_slip = std::min(r.min_slip, p.vx[0] + R * p.omega[0]);
   });
   EXPECT_TRUE(run.ended);
@@ -252,8 +290,8 @@ INSTANTIATE_TEST_SUITE_P(Grazing, GrossSlidingImpact,
 // Steeper impacts (|v_t| / |v_n| = 20 and 3, below mu k_n / k_t = 60): the cap rises faster
 // than the tangential spring can follow, so while F_n grows the force stays below the
 // bound although the contact slips at ~10 (see above); only the unloading half is capped.
-// The Coulomb bound must hold in every step, |J_t| < mu integral |F_n|, and the friction
-// still opposes the slip. Measured (dt = t_c/70.7): |J_t|/J_n = 0.365 at v = (10, -0.5),
+// The Coulomb bound must hold in every step (at the closing cone, in its two steps' windows:
+// coulomb_excess), |J_t| < mu integral |F_n|, and the friction still opposes the slip. Measured (dt = t_c/70.7): |J_t|/J_n = 0.365 at v = (10, -0.5),
 // 0.134 at v = (3, -1), against mu integral |F_n| / J_n = 0.603.
 TEST(SteepImpact, FrictionStaysWithinTheCoulombBound) {
   for (auto [vx0, vz0] : {std::make_pair(10.0, -0.5), std::make_pair(3.0, -1.0)}) {
@@ -262,7 +300,10 @@ TEST(SteepImpact, FrictionStaysWithinTheCoulombBound) {
     const double bound = mu * test::closed_form_abs_normal_impulse(1e6, 100, 1.0, -vz0);
     std::printf("  steep impact v=(%g,%g): %d/%d steps at the cap, |J_t|/J_n %.4f, mu int|F_n| / J_n %.4f\n", vx0, vz0,
                 r.capped, r.steps, -r.j_t / r.j_n, bound / r.j_n);
-    EXPECT_LE(r.worst_excess, 1e-9 * 1e3) << "|F_t| exceeded mu |F_n|";
+    int closes = 0;
+    const double excess = coulomb_excess(r, mu, closes);
+    EXPECT_EQ(closes, 1) << "the cone closes once, near the end of the contact";
+    EXPECT_LE(excess, 1e-9 * 1e3) << "|F_t| exceeded mu |F_n|";
     EXPECT_LT(-r.j_t, bound);
     EXPECT_GT(-r.j_t, 0.0);
     EXPECT_GT(r.min_slip, 0.0);

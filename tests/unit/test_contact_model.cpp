@@ -263,14 +263,17 @@ TEST(LinearSpringDashpot, TouchOnsetStartsTheSpringAtTheTouch) {
 // dt = 4e-5): F_n = 90 - 100 = -10 now and +30 one step earlier; it passed 0
 // theta = 10 / (k_n v_n) = 1e-5 ago, where the spring was forced to -gamma_t m v_t / k_t =
 // -1e-3. Then xi = -1e-3 + v_t theta = -9.99e-4 and F_t = 9.99 - 10 = -0.01 (inside the
-// cone 6). The classic step keeps the old spring 1e-3 and slides at the cap (-6).
+// cone 6), the restarted force k_t v_t (s + theta) at s = 0 (k_t v_t = 1e3 < mu k_n v_n:
+// it sticks again). The step's window [-dt/2, dt/2] starts before the close, so the force
+// acts from -theta: the impulse 1e3 (dt/2 + theta)^2 / 2 = 4.5e-7 over dt, F_t = -0.01125.
+// The classic step keeps the old spring 1e-3 and slides at the cap (-6).
 TEST(LinearSpringDashpot, TouchOnsetRestartsTheSpringWhereTheConeCloses) {
   const ContactGeometry g = geometry(9e-5, 1.0, 0.1, 1.0);
   double xi = 1e-3, xs = 1e-3;
   const ContactForce f = touch_model().evaluate(g, xi, 4e-5);
   EXPECT_REL(f.f_n, -10.0);
   EXPECT_NEAR(xi, -9.99e-4, 1e-15);
-  EXPECT_NEAR(f.f_t, -0.01, 1e-9);
+  EXPECT_NEAR(f.f_t, -0.01125, 1e-9);
   const ContactForce c = paper_model().evaluate(g, xs, 4e-5);
   EXPECT_REL(c.f_t, -6.0);
 }

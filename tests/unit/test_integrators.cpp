@@ -23,12 +23,14 @@ namespace {
 // |delta - delta_exact| / (delta_0 - delta_eq), over t in [0, 0.1] (1.6 oscillations).
 constexpr double kK = 1e4, kGamma = 10, kT = 0.1;
 
-double oscillator_error(IntegratorKind integrator, int steps, double gamma = kGamma) {
+double oscillator_error(IntegratorKind integrator, int steps, double gamma = kGamma,
+                        ContactOnset onset = ContactOnset::kTouch) {
   const double m = 1.0, g = 1.0, delta_eq = m * g / kK, delta0 = 1.5 * delta_eq;
   Scene s = test::list_scene({test::disk(0.0, -50.0 + 0.5 - delta0)}, g);
   s.wall.k_n = s.contact.k_n = kK;
   s.wall.gamma_n = s.contact.gamma_n = gamma;
   s.wall.mu = s.contact.mu = 0.0;
+  s.wall.onset = s.contact.onset = onset;
   s.time.dt = kT / steps;
   s.time.integrator = integrator;
   Simulation sim(s, s.particles.disks, 1);
@@ -46,10 +48,10 @@ double oscillator_error(IntegratorKind integrator, int steps, double gamma = kGa
 
 // Least-squares slope of log(error) against log(dt) over dt halvings.
 double observed_order(IntegratorKind integrator, const std::vector<int>& steps, const char* name,
-                      double gamma = kGamma) {
+                      double gamma = kGamma, ContactOnset onset = ContactOnset::kTouch) {
   double sx = 0, sy = 0, sxx = 0, sxy = 0;
   for (int n : steps) {
-    const double x = std::log(kT / n), y = std::log(oscillator_error(integrator, n, gamma));
+    const double x = std::log(kT / n), y = std::log(oscillator_error(integrator, n, gamma, onset));
     std::printf("  %-20s omega dt = %.4f: error %.3e\n", name, 100.0 * kT / n, std::exp(y));
     sx += x;
     sy += y;
@@ -65,14 +67,25 @@ double observed_order(IntegratorKind integrator, const std::vector<int>& steps, 
 // omega dt from 0.2 down to 0.025.
 const std::vector<int> kSteps = {50, 100, 200, 400};
 
-// Velocity Verlet: the spring is second order, but the dashpot sees the half-step velocity
-// v(t + dt/2) at x(t + dt), a first-order error of size ~ gamma dt. Measured at
-// gamma/omega = 0.1: order 1.12 over omega dt = 0.2 .. 0.025 (the dashpot error dominates);
-// without damping the same run is second order (measured 2.00).
-TEST(IntegratorOrder, VelocityVerletIsFirstOrderWithTheLaggedDashpot) {
-  const double order = observed_order(IntegratorKind::kVelocityVerlet, kSteps, "velocity-verlet");
+// Velocity Verlet with the classic scheme (contact.onset = "step"): the spring is second
+// order, but the dashpot sees the half-step velocity v(t + dt/2) at x(t + dt), a
+// first-order error of size ~ gamma dt. Measured at gamma/omega = 0.1: order 1.12 over
+// omega dt = 0.2 .. 0.025 (the dashpot error dominates); without damping the same run is
+// second order (measured 2.00).
+TEST(IntegratorOrder, VelocityVerletIsFirstOrderWithTheHalfStepDashpot) {
+  const double order = observed_order(IntegratorKind::kVelocityVerlet, kSteps,
+                                      "velocity-verlet, step", kGamma, ContactOnset::kStep);
   EXPECT_GT(order, 0.9);
   EXPECT_LT(order, 1.4);
+}
+
+// The default (contact.onset = "touch"): the dashpot sees v(t + dt/2) + dt/2 a(t), the
+// full-step velocity predicted with the last acceleration, whose error is O(dt^2): the
+// scheme is second order with damping too (measured 2.02 over the same steps).
+TEST(IntegratorOrder, VelocityVerletIsSecondOrderWithThePredictedDashpot) {
+  const double order = observed_order(IntegratorKind::kVelocityVerlet, kSteps, "velocity-verlet");
+  EXPECT_GT(order, 1.8);
+  EXPECT_LT(order, 2.3);
 }
 
 TEST(IntegratorOrder, VelocityVerletIsSecondOrderWithoutDamping) {

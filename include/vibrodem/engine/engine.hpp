@@ -68,6 +68,11 @@ struct EngineParams {
   int resort_every = 0;
   bool friction = true;
   Kicks kicks = Kicks::kVelocityVerlet;  // of the step (gear4: forces only, Gear moves the disks)
+  // The forces of a Verlet step see the full-step velocities predicted from the last
+  // acceleration, v(t + dt/2) + dt/2 a(t), instead of v(t + dt/2) (with contact.onset =
+  // "touch"; engine/integrator.hpp): inside a batch the columns then hold v(t + dt/2) and the
+  // mirror the prediction.
+  bool predict = false;
   LinearSpringDashpot pair_model{}, wall_model{};
 };
 

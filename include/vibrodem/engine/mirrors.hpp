@@ -20,8 +20,12 @@ struct Mirrors {
 
   void resize(std::size_t n);
   // Slots lo .. hi of the columns into the mirrors, and back (R is not written back).
-  void fill(const Particles& p, std::size_t lo, std::size_t hi) noexcept;
-  void store(Particles& p, std::size_t lo, std::size_t hi) const noexcept;
+  // predict > 0: the mirror's velocities are the columns' kicked by their forces over that
+  // time (EngineParams::predict: the columns hold v(t + dt/2), the mirror the forces'
+  // v(t + dt/2) + dt/2 a(t), the same bits as the disk pass gives it). velocities = false:
+  // store writes back the positions only (the columns' velocities are the state).
+  void fill(const Particles& p, std::size_t lo, std::size_t hi, double predict = 0.0) noexcept;
+  void store(Particles& p, std::size_t lo, std::size_t hi, bool velocities = true) const noexcept;
   std::size_t bytes() const noexcept { return (xz.capacity() + vw.capacity()) * sizeof(double); }
 };
 
