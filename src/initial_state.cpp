@@ -22,6 +22,8 @@ double bottom_at_start(const Scene& s) {
 // Uniform in [0, 1) from the top 53 bits: the same numbers on every platform.
 // Below this largest speed the pour counts as landed and is quenched to rest.
 constexpr double kQuenchBelow = 0.05;
+// The quench halves only disks whose net force is below this fraction of their weight.
+constexpr double kQuenchForce = 0.05;
 
 double uniform01(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11) * 0x1.0p-53; }
 
@@ -254,10 +256,15 @@ std::vector<DiskSpec> settle(const Scene& s, std::vector<DiskSpec> disks, double
       if (progress) progress(SettleProgress{stage, sim.time(), v_max});
       if (sim.time() > 1.0 && v_max < s.particles.settle_speed) break;
       // Once nothing is falling any more (after t_landed), rattlers and disks rolling on the
-      // surface would keep the pour from coming to rest: halve every velocity
-      // and spin at each check until it does (an initialisation device only).
+      // surface would keep the pour from coming to rest: halve the velocity and spin of every
+      // disk whose forces nearly balance (|F| < kQuenchForce m g) at each check until it does
+      // (an initialisation device only). A disk that still feels a net force is left alone:
+      // one rolling down a neighbour's flank, halved at every check, would crawl at
+      // 2 |F|/m (check time) for ever instead of reaching a pocket.
       if (sim.time() > t_landed && v_max < kQuenchBelow) {
         for (std::size_t k = 0; k < p.size(); ++k) {
+          const double f_limit = kQuenchForce * p.mass[k] * std::max(s.gravity, 0.0);
+          if (!(std::hypot(p.fx[k], p.fz[k]) < f_limit)) continue;
           p.vx[k] *= 0.5;
           p.vz[k] *= 0.5;
           p.omega[k] *= 0.5;
