@@ -11,13 +11,23 @@ does. Variants of what the dashpots see:
   half       the half-step velocity v(t + dt/2), as the engine does today;
   predicted  v(t + dt/2) + dt/2 a(t), the full-step velocity predicted with the previous step's
              acceleration (the tangential spring still advances with the half-step velocity,
-             and the event times still use it).
+             and the event times still use it);
+  predicted_t  the same for the tangential dashpot only;
+  all_predicted  every velocity the contact sees (dashpots, spring, event times) is the
+             prediction: what a mirror of predicted velocities (32 bytes a disk) would give.
+
+Event rules (--rules): "engine" as include/vibrodem/contact_model.hpp has them; "cone" the
+kick-window impulse where the cone closes (the force min(F0, mu k_n v_n (theta_c - s)) up to
+the close and k_t |v_t| (s - theta_c) after it, integrated over the step's window; the step
+after a close likewise) and a touch computed up to 1/64 of a step before the step's start
+taken as at its start (the pair geometry's turn of the normal).
 
 Prints, per case, the worst relative error over the phases in e_t and omega' and the largest
 E'/E, for every steps-per-contact k (with --per-phase, the signed error of every phase); then the
 RMS error over cases and phases per k.
 
   "$(bash tools/vibrodem_python.sh)" tools/oblique_scheme.py --ks 25,50,100,200 --variants half,predicted
+  "$(bash tools/vibrodem_python.sh)" tools/oblique_scheme.py --ks 50 --phases 32 --variants all_predicted --rules cone
 """
 import argparse
 import math
