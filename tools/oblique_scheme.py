@@ -8,15 +8,18 @@ case, its touch state and its reference values come from tools/oblique_reference
 started (2 + phase) steps before its touch, for 8 phases of a step, as the engine's accuracy grid
 does. Variants of what the dashpots see:
 
-  half       the half-step velocity v(t + dt/2), as the engine does today;
+  half       the half-step velocity v(t + dt/2) (the engine before the prediction, and with
+             contact.onset = "step");
   predicted  v(t + dt/2) + dt/2 a(t), the full-step velocity predicted with the previous step's
              acceleration (the tangential spring still advances with the half-step velocity,
              and the event times still use it);
   predicted_t  the same for the tangential dashpot only;
   all_predicted  every velocity the contact sees (dashpots, spring, event times) is the
-             prediction: what a mirror of predicted velocities (32 bytes a disk) would give.
+             prediction: what the engine does under contact.onset = "touch" (the disk pass
+             writes the prediction into the 32-byte mirror the pair pass reads).
 
-Event rules (--rules): "engine" as include/vibrodem/contact_model.hpp has them; "cone" the
+Event rules (--rules): "weights" the earlier ones (the event step's F_t weighted by the part of
+its window in which it acts, also where the cone closes); "cone" (default, the engine's now) the
 kick-window impulse where the cone closes (the force min(F0, mu k_n v_n (theta_c - s)) up to
 the close and k_t |v_t| (s - theta_c) after it, integrated over the step's window; the step
 after a close likewise) and a touch computed up to 1/64 of a step before the step's start
@@ -44,7 +47,7 @@ except ImportError as e:
 K_N, K_T, GAMMA_N, GAMMA_T, MU = ref.K_N, ref.K_T, ref.GAMMA_N, ref.GAMMA_T, ref.MU
 
 
-def touch_law(delta, v_n, v_t, v_n_damp, v_t_damp, m_eff, xi, dt, rules="engine"):
+def touch_law(delta, v_n, v_t, v_n_damp, v_t_damp, m_eff, xi, dt, rules="cone"):
     """One step of the touch-onset law; v_n, v_t move the contact (events, spring), v_n_damp and
     v_t_damp are what the dashpots see. Returns (F_n, F_t, xi)."""
     f_raw = K_N * delta - GAMMA_N * m_eff * v_n_damp
@@ -114,7 +117,7 @@ def touch_law(delta, v_n, v_t, v_n_damp, v_t_damp, m_eff, xi, dt, rules="engine"
     return f_n, math.copysign(min(f_w, cone), f_t), xi
 
 
-def run(case, k, phase, variant, rules="engine"):
+def run(case, k, phase, variant, rules="cone"):
     """The impact at dt = t_c / k, started (2 + phase) steps before the touch; observables."""
 
     def force(law, y, acc, xi, h):
@@ -137,13 +140,14 @@ def run(case, k, phase, variant, rules="engine"):
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--ks", default="50", help="steps per contact, comma-separated (default 50)")
-    ap.add_argument("--variants", default="half,predicted", help="half, predicted (comma-separated)")
+    ap.add_argument("--variants", default="all_predicted",
+                    help="half, predicted, predicted_t, all_predicted (comma-separated; default all_predicted, the engine's)")
     ap.add_argument("--phases", type=int, default=8, help="contact-start phases per case (default 8)")
     ap.add_argument("--cases", help="only these cases (comma-separated names, e.g. wall_5_+0,wall_20_+0.5)")
     ap.add_argument("--per-phase", action="store_true",
                     help="print the signed error of every phase instead of the worst one")
-    ap.add_argument("--rules", default="engine", choices=("engine", "cone"),
-                    help="event rules: the engine's (default) or the cone integral at a closing cone")
+    ap.add_argument("--rules", default="cone", choices=("weights", "cone"),
+                    help="event rules: the closing-cone impulse (default, the engine's) or the earlier weights")
     a = ap.parse_args()
     try:
         ks = [float(k) for k in a.ks.split(",")]

@@ -192,8 +192,9 @@ struct LinearSpringDashpot {
     // The spring outruns the reopening cone (k_t |v_t| >= c): the contact slides through the
     // close with F_t = mu |F_n|, like F_n not weighted (F_t stays mu |F_n| at every step).
     const bool through = k_t * std::fabs(g.v_t) >= c;
-    const double r = clamp_normal ? 0.0 : k_t * std::fabs(g.v_t);  // a clamped F_n: no cone
-    const bool window = (closes | closed) & !through;
+    // A clamped F_n leaves no cone after the close (r is used only where the cone closes,
+    // f_raw < k_step; the flag in the form of normal_at's, which GCC vectorises).
+    const double r = (clamp_normal & (f_raw < k_step)) ? 0.0 : k_t * std::fabs(g.v_t);
     const double theta_c = f_raw * inv_v * inv_k_n;  // until the cone closes (when closes)
     const double f0 = std::fabs(f_free);
     const double t_max = theta_c + a;  // from the window's start to the close
@@ -210,11 +211,16 @@ struct LinearSpringDashpot {
     // Elsewhere the force is |F_t| over the window from -a to s_end: |F_t| w with w exactly 1
     // in a step without an event (the classic law's bits).
     const double w = 1.0 + ((a - 0.5 * dt) + (s_end - 0.5 * dt)) * inv_dt;
-    const double f_w = !window ? std::fabs(f_t) * w : (closes ? i_closes : i_closed) * inv_dt;
     // The plain window stays inside this step's cone; a closing cone's impulse may not: it
     // comes from a window in which the cone was wider than at this step (it stays inside
-    // mu times the integral of |F_n| over the window, F_n linear in it).
-    return {f_n, std::copysign(window | (f_w < f_max) ? f_w : f_max, f_t)};
+    // mu times the integral of |F_n| over the window, F_n linear in it). Nested selects, not
+    // a combined flag: GCC 12 does not vectorise (closes | closed) & !through as a bool.
+    const double f_plain = std::fabs(f_t) * w;
+    const double f_plain_in = f_plain < f_max ? f_plain : f_max;
+    const double f_event = (closes ? i_closes : i_closed) * inv_dt;
+    const double f_close = through ? f_plain_in : f_event;
+    const double f_w = (closes | closed) ? f_close : f_plain_in;
+    return {f_n, std::copysign(f_w, f_t)};
   }
 };
 

@@ -11,10 +11,12 @@ inline auto kicked(const V& v, const F& f, const M& inv_m, double h) {
 }
 
 // Velocity Verlet (kick-drift-kick): v += F dt/2m, x += v dt, F(x, v), v += F dt/2m.
-// The damping and friction forces depend on velocity; they are evaluated with the
-// half-step velocity v(t + dt/2), which keeps the scheme explicit and is first order in
-// the damping term only (the contact time and restitution tests bound its effect). The
-// tangential spring advances once per step, inside the force evaluation. Within a batch
+// The damping and friction forces depend on velocity. With EngineParams::predict
+// (contact.onset = "touch") they see v(t + dt/2) + dt/2 a(t), the velocity at the force's
+// time predicted with the acceleration of the step before: the scheme stays explicit and is
+// second order with damping too (tests/unit/test_integrators.cpp). Otherwise they see the
+// half-step velocity v(t + dt/2), first order in the damping term. The tangential spring
+// advances once per step, inside the force evaluation, with the same velocity. Within a batch
 // of steps the closing half kick of one step and the opening half kick of the next run in
 // the disk pass, as two separate additions: the same bits as stepping one at a time.
 struct VelocityVerlet {
