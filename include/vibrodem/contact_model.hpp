@@ -186,7 +186,7 @@ struct LinearSpringDashpot {
     // cone shrinking linearly) and r (s - theta_c) after it, r = k_t |v_t| (the restarted
     // spring); in the step after a close theta before it, r (s + theta), from the close or
     // the window's start.
-    const double a = (fresh & starts) ? tau : 0.5 * dt;  // the window reaches back this far
+    const double a = (fresh & starts) ? tau : 0.5 * dt;       // the window reaches back this far
     const double s_end = (ends & !slide) ? until : 0.5 * dt;  // and on to this
     const double c = mu * k_n * g.v_n;
     // The spring outruns the reopening cone (k_t |v_t| >= c): the contact slides through the

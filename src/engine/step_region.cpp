@@ -151,8 +151,7 @@ void StepRegion::open_batch(Engine& e, Thread& th, std::int64_t step0) noexcept 
       max_d2 = std::max(max_d2, dx * dx + dz * dz);
     }
   }
-  e.mirrors.fill(p, th.slot_begin(e), th.slot_end(e),
-                 e.params.predict ? I::kick_time(dt) : 0.0);
+  e.mirrors.fill(p, th.slot_begin(e), th.slot_end(e), e.params.predict ? I::kick_time(dt) : 0.0);
   th.slot->max_d2_by_parity[1] = max_d2;  // read by step 0
   mark_near_walls(e, th.band_first, th.band_last, static_cast<double>(step0 + 1) * dt);
 }

@@ -210,8 +210,9 @@ double coulomb_excess(const ImpactRun& r, double mu, int& closes) {
     at_close[k] = at_close[k + 1] = true;
     ++closes;
     const double a = r.f_n[k], b = r.f_n[k + 1], half = 0.5 * (b - a);
-    const double cone = mu * (abs_linear_integral(a - half, a, 0.5 * dt) + abs_linear_integral(a, b, dt) +
-                              abs_linear_integral(b, b + half, 0.5 * dt));
+    const double cone =
+        mu * (abs_linear_integral(a - half, a, 0.5 * dt) + abs_linear_integral(a, b, dt) +
+              abs_linear_integral(b, b + half, 0.5 * dt));
     worst = std::max(worst, (std::fabs(r.f_t[k]) + std::fabs(r.f_t[k + 1])) * dt - cone);
   }
   for (std::size_t k = 0; k < n; ++k)
@@ -291,8 +292,9 @@ INSTANTIATE_TEST_SUITE_P(Grazing, GrossSlidingImpact,
 // than the tangential spring can follow, so while F_n grows the force stays below the
 // bound although the contact slips at ~10 (see above); only the unloading half is capped.
 // The Coulomb bound must hold in every step (at the closing cone, in its two steps' windows:
-// coulomb_excess), |J_t| < mu integral |F_n|, and the friction still opposes the slip. Measured (dt = t_c/70.7): |J_t|/J_n = 0.365 at v = (10, -0.5),
-// 0.134 at v = (3, -1), against mu integral |F_n| / J_n = 0.603.
+// coulomb_excess), |J_t| < mu integral |F_n|, and the friction still opposes the slip.
+// Measured (dt = t_c/70.7): |J_t|/J_n = 0.355 at v = (10, -0.5), 0.114 at v = (3, -1) (0.365
+// and 0.134 with the half-step velocities), against mu integral |F_n| / J_n = 0.603.
 TEST(SteepImpact, FrictionStaysWithinTheCoulombBound) {
   for (auto [vx0, vz0] : {std::make_pair(10.0, -0.5), std::make_pair(3.0, -1.0)}) {
     const double mu = 0.6;
