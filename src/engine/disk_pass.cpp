@@ -130,6 +130,17 @@ void wall_forces(Engine& e, std::size_t lo, std::size_t hi, const BoxState& b, s
   }
 }
 
+// The drift of disk i by (ux, uz) dt in the position mirror; returns its squared displacement
+// since the list build.
+inline double drifted(double* __restrict xz, std::size_t i, double ux, double uz, double dt,
+                      const double* __restrict x0, const double* __restrict z0) noexcept {
+  const double nx = xz[2 * i] + ux * dt, nz = xz[2 * i + 1] + uz * dt;
+  xz[2 * i] = nx;
+  xz[2 * i + 1] = nz;
+  const double dx = nx - x0[i], dz = nz - z0[i];
+  return dx * dx + dz * dz;
+}
+
 // The kicks of policy I (Verlet: the closing half kick of this step and the opening one of
 // the next, as two additions, so batching does not change a bit), the drift, the largest
 // squared displacement since the list build and the wall marks for the next step.
@@ -178,37 +189,29 @@ void kick_drift(Engine& e, int b0, int b1, const BoxState& next_box, double& max
           col_w[i] = w;
           mirror_vw[4 * i + 2] = kicked(w, tq[i], ii, kick);
         }
-        const double nx = mirror_xz[2 * i] + ux * dt, nz = mirror_xz[2 * i + 1] + uz * dt;
-        mirror_xz[2 * i] = nx;
-        mirror_xz[2 * i + 1] = nz;
-        const double dx = nx - x0[i], dz = nz - z0[i];
-        const double d2 = dx * dx + dz * dz;
+        const double d2 = drifted(mirror_xz, i, ux, uz, dt, x0, z0);
         worst = d2 > worst ? d2 : worst;
       }
     } else {
 #pragma omp simd reduction(max : worst)
-    for (std::size_t i = lo; i < hi; ++i) {
-      const double im = F::kUniform ? u.inv_mass : inv_m[i];
-      double ux = mirror_vw[4 * i], uz = mirror_vw[4 * i + 1];
-      for (int k = 0; k < I::kKicks; ++k) {
-        ux = kicked(ux, fx[i], im, kick);
-        uz = kicked(uz, fz[i], im, kick);
+      for (std::size_t i = lo; i < hi; ++i) {
+        const double im = F::kUniform ? u.inv_mass : inv_m[i];
+        double ux = mirror_vw[4 * i], uz = mirror_vw[4 * i + 1];
+        for (int k = 0; k < I::kKicks; ++k) {
+          ux = kicked(ux, fx[i], im, kick);
+          uz = kicked(uz, fz[i], im, kick);
+        }
+        mirror_vw[4 * i] = ux;
+        mirror_vw[4 * i + 1] = uz;
+        if constexpr (F::kFriction) {
+          const double ii = F::kUniform ? u.inv_inertia : inv_i[i];
+          double w = mirror_vw[4 * i + 2];
+          for (int k = 0; k < I::kKicks; ++k) w = kicked(w, tq[i], ii, kick);
+          mirror_vw[4 * i + 2] = w;
+        }
+        const double d2 = drifted(mirror_xz, i, ux, uz, dt, x0, z0);
+        worst = d2 > worst ? d2 : worst;
       }
-      mirror_vw[4 * i] = ux;
-      mirror_vw[4 * i + 1] = uz;
-      if constexpr (F::kFriction) {
-        const double ii = F::kUniform ? u.inv_inertia : inv_i[i];
-        double w = mirror_vw[4 * i + 2];
-        for (int k = 0; k < I::kKicks; ++k) w = kicked(w, tq[i], ii, kick);
-        mirror_vw[4 * i + 2] = w;
-      }
-      const double nx = mirror_xz[2 * i] + ux * dt, nz = mirror_xz[2 * i + 1] + uz * dt;
-      mirror_xz[2 * i] = nx;
-      mirror_xz[2 * i + 1] = nz;
-      const double dx = nx - x0[i], dz = nz - z0[i];
-      const double d2 = dx * dx + dz * dz;
-      worst = d2 > worst ? d2 : worst;
-    }
     }
     // The wall marks in a loop of their own: a byte column in the loop above would make
     // the compiler vectorise it 64 disks at a time (spilling).

@@ -131,8 +131,17 @@ TEST(HistoryRebuild, ResortOfADrivenBedKeepsEverySpring) {
 // of a disk's forces: bitwise equality is not promised. Over 500 steps of the ramped bed
 // the trajectories with and without a forced re-sort every 10 steps must agree to
 // 1e-12 relative (max |a - b| / max(1, |a|) over x, z, vx, vz, omega).
+// The bed runs the classic onset ("step"), whose law is continuous in the state but for the
+// Coulomb cap's kink. The touch onset's event rules are not: a contact whose overlap or cone
+// sits within a rounding of a rule's threshold (a touch or separation at a step, a cone
+// closing at a step) has one step's share of its tangential impulse moved to the next step
+// by a last-bit difference. Measured with "touch" in the debug build: 2.2e-16 after 29 of the
+// 50 chunks, 2.3e-12 after the 30th, 3.1e-11 at the end (the release build stayed at 2.2e-16:
+// no contact met a threshold). The rebuilds and re-sorts of the touch onset's runs are checked
+// bitwise by the thread-identity and restart tests, which rebuild at the same steps.
 TEST(HistoryRebuild, ForcedRebuildsEvery10StepsLeaveTheTrajectory) {
-  const Scene s = ramped_bed();  // the plain run never re-sorts; the other one every 10 steps
+  Scene s = ramped_bed();  // the plain run never re-sorts; the other one every 10 steps
+  s.contact.onset = s.wall.onset = ContactOnset::kStep;
   for (bool resort : {false, true}) {
     // Two runs in lockstep from the same start; only `rebuilt` gets extra rebuilds.
     Simulation plain(s, make_initial_disks(s, 1), 1), rebuilt(s, make_initial_disks(s, 1), 1);
