@@ -13,8 +13,10 @@ namespace vibrodem {
 // here than hardware gathers from the separate columns. Inside a batch of steps the mirrors
 // are the state: the step region fills them from the columns after its opening kick, the
 // disk passes advance them, and the columns are filled back before a rebuild, when the
-// batch stops on a fault and before the closing half kick. The start-up and Gear force
-// evaluations fill them from the columns.
+// batch stops on a fault and before the closing half kick. With EngineParams::predict the
+// velocities are the exception: the columns keep v(t + dt/2) and the mirror's velocities are
+// the forces' prediction v(t + dt/2) + dt/2 a(t). The start-up and Gear force evaluations
+// fill them from the columns.
 struct Mirrors {
   AlignedVector<double> xz, vw;
 
