@@ -76,16 +76,15 @@ struct LinearSpringDashpot {
   bool clamp_normal = false;
   bool onset_touch = true;  // ContactOnset::kTouch
   // Reciprocals of the coefficients, worked out once by from() (a loop over a band's contacts
-  // would otherwise divide at every call): 1/k_n, 1/k_t and 1/(mu k_n), 0 where the
-  // coefficient is 0. A model whose k_n, k_t or mu is changed after from() must be rebuilt.
-  double inv_k_n = 0.0, inv_k_t = 0.0, inv_mu_k_n = 0.0;
+  // would otherwise divide at every call): 1/k_n and 1/k_t, 0 where the coefficient is 0.
+  // A model whose k_n or k_t is changed after from() must be rebuilt.
+  double inv_k_n = 0.0, inv_k_t = 0.0;
 
   static LinearSpringDashpot from(const ContactParams& p) noexcept {
     LinearSpringDashpot m{
         p.k_n, p.k_t, p.gamma_n, p.gamma_t, p.mu, p.clamp_normal, p.onset == ContactOnset::kTouch};
     m.inv_k_n = p.k_n > 0.0 ? 1.0 / p.k_n : 0.0;
     m.inv_k_t = p.k_t > 0.0 ? 1.0 / p.k_t : 0.0;
-    m.inv_mu_k_n = p.mu > 0.0 ? m.inv_k_n / p.mu : 0.0;
     return m;
   }
 
