@@ -63,6 +63,9 @@ target_compile_definitions(vibrodem_core PRIVATE ${HDF5_C_DEFINITIONS}
 # without it, and the thread- and kernel-identity tests check the bits on every build).
 set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/src/engine/pair_pass.cpp
   PROPERTIES COMPILE_OPTIONS -fno-trapping-math)
+# The wall step's touch-law loop needs the same (src/engine/wall_pass.cpp).
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/src/engine/wall_pass.cpp
+  PROPERTIES COMPILE_OPTIONS "-fno-trapping-math")
 # Issue 13: a scene file's defaults are examples/default.toml itself, compiled in (one source of truth).
 file(READ ${CMAKE_CURRENT_SOURCE_DIR}/examples/default.toml VIBRODEM_DEFAULT_SCENE)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/examples/default.toml)

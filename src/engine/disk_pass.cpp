@@ -3,6 +3,8 @@
 
 #include <cmath>
 
+#include "vibrodem/engine/wall_pass.hpp"
+
 namespace vibrodem {
 
 namespace {
@@ -35,98 +37,6 @@ void add_cross_shares(Engine& e, int b0, int b1) noexcept {
     fx[i] = f_x;
     fz[i] = f_z;
     if constexpr (F::kFriction) tq[i] = torque;
-  }
-}
-
-// The four walls on disk i (a wall that does not touch adds nothing); faults for a centre
-// outside the box, a position that is not finite, or an overlap beyond safety.max_overlap.
-// kRecord: each wall's force on the disk is also added to its (fx, fz) in `sums`.
-template <class F, bool kRecord>
-void walls_on_disk(Engine& e, std::size_t i, const BoxState& b, Fault& fault,
-                   WallForceSums::Row& sums) noexcept {
-  const double dt = e.params.dt, max_overlap = e.params.max_overlap;
-  const LinearSpringDashpot wm = e.params.wall_model;
-  const double* xz = e.mirrors.xz.data();
-  const double* vw = e.mirrors.vw.data();
-  const double xi = xz[2 * i], zi = xz[2 * i + 1], ri = e.p.radius[i];
-  const double vxi = vw[4 * i], vzi = vw[4 * i + 1];
-  const std::int32_t id = e.p.id[i];
-  double f_x = e.p.fx[i], f_z = e.p.fz[i], torque = F::kFriction ? e.p.torque[i] : 0.0;
-  if (!(wall_gap(b, xi, zi, ri) >= -ri)) {  // centre outside the box, or not a number
-    const bool finite = std::isfinite(xi) && std::isfinite(zi);
-    fault.keep_lowest(finite ? Fault::kEscaped : Fault::kNotFinite, id,
-                      std::isfinite(xi) ? zi : xi);
-  }
-  bool live = false;
-  // A wall with inward normal (nx, nz) and velocity (0, vz_wall) at overlap delta.
-  const auto wall = [&](int w, double delta, double nx, double nz, double vz_wall) {
-    double& wall_spring = e.p.wall_xi[w][i];
-    if (delta <= 0.0) {
-      if (F::kCommit) wall_spring = 0.0;
-      return;
-    }
-    if (delta > max_overlap * 2.0 * ri) fault.keep_lowest(Fault::kOverlap, id, delta / (2.0 * ri));
-    ContactGeometry geo;
-    geo.nx = nx;
-    geo.nz = nz;
-    geo.delta = delta;
-    const double dvz = vzi - vz_wall;
-    geo.v_n = vxi * nx + dvz * nz;
-    geo.m_eff = e.p.mass[i];
-    double f_n, f_t = 0.0;
-    if constexpr (F::kFriction) {
-      geo.v_t = -vxi * nz + dvz * nx - ri * vw[4 * i + 2];
-      double spring = wall_spring;
-      const ContactForce cf = wm.evaluate(geo, spring, dt);
-      if (F::kCommit) wall_spring = spring;
-      live = live || spring != 0.0;
-      f_n = cf.f_n;
-      f_t = cf.f_t;
-      torque -= ri * f_t;
-    } else {
-      f_n = wm.normal(geo);
-    }
-    if constexpr (kRecord) {
-      const double cx = f_n * nx - f_t * nz, cz = f_n * nz + f_t * nx;
-      f_x += cx;
-      f_z += cz;
-      sums[static_cast<std::size_t>(2 * w)] += cx;
-      sums[static_cast<std::size_t>(2 * w + 1)] += cz;
-    } else {
-      f_x += f_n * nx - f_t * nz;
-      f_z += f_n * nz + f_t * nx;
-    }
-  };
-  wall(kLeft, ri - (xi - b.x_left), 1.0, 0.0, b.vz_sides);
-  wall(kRight, ri - (b.x_right - xi), -1.0, 0.0, b.vz_sides);
-  wall(kBottom, ri - (zi - b.z_bottom), 0.0, 1.0, b.vz_bottom);
-  wall(kLid, ri - (b.z_lid - zi), 0.0, -1.0, b.vz_lid);
-  std::uint8_t& flags = e.p.flags[i];
-  if (F::kCommit) flags = live ? (flags | kWallSpring) : (flags & ~kWallSpring);
-  e.p.fx[i] = f_x;
-  e.p.fz[i] = f_z;
-  if constexpr (F::kFriction) e.p.torque[i] = torque;
-}
-
-// The walls for the disks of slots lo .. hi marked near one (a superset of those
-// touching). The marked disks are listed first without a branch (a branch per disk
-// mispredicts at every disk by a side wall). kRecord (slots of one band): the step's wall
-// forces of these disks, summed in slot order, are then added to `row`.
-template <class F, bool kRecord>
-void wall_forces(Engine& e, std::size_t lo, std::size_t hi, const BoxState& b, std::int32_t* near,
-                 Fault& fault, WallForceSums::Row* row) noexcept {
-  const std::uint8_t* __restrict flags = e.p.flags.data();
-  std::size_t marked = 0;
-  for (std::size_t i = lo; i < hi; ++i) {
-    near[marked] = static_cast<std::int32_t>(i);
-    marked += (flags[i] & kNearWall) != 0 ? 1 : 0;
-  }
-  WallForceSums::Row step;  // written only when recording
-  if constexpr (kRecord) step.fill(0.0);
-  for (std::size_t j = 0; j < marked; ++j)
-    walls_on_disk<F, kRecord>(e, static_cast<std::size_t>(near[j]), b, fault, step);
-  if constexpr (kRecord) {
-    for (std::size_t k = 0; k < step.size(); ++k) (*row)[k] += step[k];
   }
 }
 

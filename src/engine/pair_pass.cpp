@@ -208,16 +208,33 @@ void scatter_contacts(Engine& e, const ContactBatch& batch, std::size_t m, std::
         fault.keep_lowest(Fault::kOverlap, id[in_first[j]],
                           out.overlap[j] / (F::kUniform ? e.uniform.d : in_d[j]));
   }
+  if (m == 0) return;
+  // The pairs of a band come in the order of their first disk, so a first disk's additions
+  // are one run of contacts: its sums are kept in registers over the run and stored at its
+  // end (the same additions in the same order as adding to memory each time, without the
+  // chain of a store and a reload per contact). A second disk is never the run's first
+  // (c != a), so its additions go to memory at once.
+  auto cur = static_cast<std::size_t>(in_first[0]);
+  double sx = fx[cur], sz = fz[cur], st = F::kFriction ? tq[cur] : 0.0;
   for (std::size_t j = 0; j < m; ++j) {
     const auto q = static_cast<std::size_t>(in_pair[j]);
     const auto a = static_cast<std::size_t>(in_first[j]),
                c = static_cast<std::size_t>(in_second[j]);
+    if (a != cur) {
+      fx[cur] = sx;
+      fz[cur] = sz;
+      if constexpr (F::kFriction) tq[cur] = st;
+      cur = a;
+      sx = fx[a];
+      sz = fz[a];
+      if constexpr (F::kFriction) st = tq[a];
+    }
     const double px = out.px[j], pz = out.pz[j];
     const double tc = F::kFriction ? (F::kUniform ? out.ta[j] : out.tc[j]) : 0.0;
-    fx[a] += px;
-    fz[a] += pz;
+    sx += px;
+    sz += pz;
     if constexpr (F::kFriction) {
-      tq[a] -= out.ta[j];
+      st -= out.ta[j];
       if constexpr (F::kCommit) {
         xi_next[q] = out.spring_new[j];
         stamp_next[q] = clock.stamp + 1;
@@ -231,6 +248,9 @@ void scatter_contacts(Engine& e, const ContactBatch& batch, std::size_t m, std::
       cross[cross_slot[q]] = CrossForce{-px, -pz, F::kFriction ? -tc : 0.0};
     }
   }
+  fx[cur] = sx;
+  fz[cur] = sz;
+  if constexpr (F::kFriction) tq[cur] = st;
 }
 
 }  // namespace
