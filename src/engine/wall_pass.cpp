@@ -3,6 +3,13 @@
 
 #include <cmath>
 
+#if defined(__AVX512F__) && defined(__AVX512VL__) && defined(__AVX512BW__)
+#define VIBRODEM_AVX512_WALLS 1
+#include <immintrin.h>
+#else
+#define VIBRODEM_AVX512_WALLS 0
+#endif
+
 namespace vibrodem {
 
 namespace {
@@ -290,8 +297,21 @@ template <class F, bool kRecord>
 void wall_forces(Engine& e, std::size_t lo, std::size_t hi, const BoxState& b, std::int32_t* near,
                  Fault& fault, WallForceSums::Row* row) noexcept {
   const std::uint8_t* __restrict flags = e.p.flags.data();
-  std::size_t marked = 0;
-  for (std::size_t i = lo; i < hi; ++i) {
+  std::size_t marked = 0, i = lo;
+#if VIBRODEM_AVX512_WALLS
+  // Sixteen disks at a time: the marks as a mask, the marked slots compressed into the list
+  // (no branch; the scalar loop below cost about 2 cycles a disk, 3 % of a resting bed's step).
+  const __m512i lane = _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
+  const __m128i mark = _mm_set1_epi8(static_cast<char>(kNearWall));
+  for (; i + 16 <= hi; i += 16) {
+    const __m128i f = _mm_loadu_si128(reinterpret_cast<const __m128i*>(flags + i));
+    const __mmask16 on = _mm_test_epi8_mask(f, mark);
+    const __m512i slots = _mm512_add_epi32(_mm512_set1_epi32(static_cast<int>(i)), lane);
+    _mm512_storeu_si512(near + marked, _mm512_maskz_compress_epi32(on, slots));
+    marked += static_cast<std::size_t>(__builtin_popcount(on));
+  }
+#endif
+  for (; i < hi; ++i) {
     near[marked] = static_cast<std::int32_t>(i);
     marked += (flags[i] & kNearWall) != 0 ? 1 : 0;
   }
