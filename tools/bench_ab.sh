@@ -2,7 +2,7 @@
 # Interleaved A/B of the benchmark suite: revision REV (built in a git worktree) against the
 # current tree's release build, alternating A, B for ROUNDS rounds in one run, the same
 # warm-up cache for both. Prints, per benchmark, A's and B's ns per particle-step (median
-# and min-max over the rounds) and B/A.
+# and min-max over the rounds), B/A of the medians and B/A of the fastest rounds.
 #   tools/bench_ab.sh REV [FILTER] [ROUNDS]
 #   e.g. tools/bench_ab.sh fcc0f23 'BM_StepPhases/N:(200|800|1600)/threads:(1|2)/init:0/' 3
 # Environment: BENCH_BUILD_DIR (default build/release, built by tools/build.sh if missing).
@@ -53,13 +53,17 @@ runs = defaultdict(lambda: defaultdict(list))
 for line in open(sys.argv[1]):
     v, name, ns = line.split()
     runs[name.replace("/process_time", "").replace("/real_time", "")][v].append(float(ns))
-print(f"{'benchmark':58s} {'A median (min-max)':>24s} {'B median (min-max)':>24s} {'B/A':>6s}")
+# B/A of the medians, and of the fastest rounds: on a host whose speed jumps between two
+# levels (these shared VMs, by about 1.3x, for minutes at a time) the medians of a few rounds
+# can fall on different levels for A and B, while the fastest rounds of each usually share one.
+print(f"{'benchmark':58s} {'A median (min-max)':>24s} {'B median (min-max)':>24s} {'B/A':>6s} {'min':>6s}")
 for name in sorted(runs):
     a, b = runs[name]["A"], runs[name]["B"]
     if not a or not b:
         continue
     fa = f"{statistics.median(a):.3g} ({min(a):.3g}-{max(a):.3g})"
     fb = f"{statistics.median(b):.3g} ({min(b):.3g}-{max(b):.3g})"
-    print(f"{name:58s} {fa:>24s} {fb:>24s} {statistics.median(b) / statistics.median(a):6.3f}")
+    print(f"{name:58s} {fa:>24s} {fb:>24s} {statistics.median(b) / statistics.median(a):6.3f} "
+          f"{min(b) / min(a):6.3f}")
 EOF
 rm -f "$out"
