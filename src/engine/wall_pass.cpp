@@ -14,6 +14,22 @@ namespace vibrodem {
 
 namespace {
 
+// The geometry of a wall contact: inward normal (nx, nz), overlap delta, a disk of velocity
+// (vx, vz), spin w, radius r and mass m against a wall moving at vz_wall (v_t with friction).
+template <bool kFriction>
+inline ContactGeometry wall_geometry(double delta, double nx, double nz, double vx, double vz,
+                                     double vz_wall, double r, double w, double m) noexcept {
+  ContactGeometry geo;
+  geo.nx = nx;
+  geo.nz = nz;
+  geo.delta = delta;
+  const double dvz = vz - vz_wall;
+  geo.v_n = vx * nx + dvz * nz;
+  geo.m_eff = m;
+  if constexpr (kFriction) geo.v_t = -vx * nz + dvz * nx - r * w;
+  return geo;
+}
+
 // The four walls on disk i (a wall that does not touch adds nothing); faults for a centre
 // outside the box, a position that is not finite, or an overlap beyond safety.max_overlap.
 // kRecord: each wall's force on the disk is also added to its (fx, fz) in `sums`.
@@ -42,16 +58,10 @@ void walls_on_disk(Engine& e, std::size_t i, const BoxState& b, Fault& fault,
       return;
     }
     if (delta > max_overlap * 2.0 * ri) fault.keep_lowest(Fault::kOverlap, id, delta / (2.0 * ri));
-    ContactGeometry geo;
-    geo.nx = nx;
-    geo.nz = nz;
-    geo.delta = delta;
-    const double dvz = vzi - vz_wall;
-    geo.v_n = vxi * nx + dvz * nz;
-    geo.m_eff = e.p.mass[i];
+    const ContactGeometry geo = wall_geometry<F::kFriction>(
+        delta, nx, nz, vxi, vzi, vz_wall, ri, F::kFriction ? vw[4 * i + 2] : 0.0, e.p.mass[i]);
     double f_n, f_t = 0.0;
     if constexpr (F::kFriction) {
-      geo.v_t = -vxi * nz + dvz * nx - ri * vw[4 * i + 2];
       double spring = wall_spring;
       const ContactForce cf = wm.evaluate(geo, spring, dt);
       if (F::kCommit) wall_spring = spring;
@@ -127,17 +137,11 @@ void wall_contacts(const LinearSpringDashpot& wm, double dt, double max_overlap,
         __attribute__((always_inline)) {
       const bool on = delta > 0.0;
       alone |= (on & (delta > max_overlap * 2.0 * ri)) ? 1 : 0;
-      ContactGeometry geo;
-      geo.nx = nx;
-      geo.nz = nz;
-      geo.delta = delta;
-      const double dvz = vzi - vz_wall;
-      geo.v_n = vxi * nx + dvz * nz;
-      geo.m_eff = L.m[l];
+      const ContactGeometry geo =
+          wall_geometry<F::kFriction>(delta, nx, nz, vxi, vzi, vz_wall, ri, L.w[l], L.m[l]);
       double f_n, f_t = 0.0, spring = 0.0;
       std::int64_t ev = 0;
       if constexpr (F::kFriction) {
-        geo.v_t = -vxi * nz + dvz * nx - ri * L.w[l];
         spring = L.spring[k][l];
         ev = (on & touch_onset & wm.has_event(geo, spring, dt)) ? 1 : 0;
         const ContactForce cf = wm.template evaluate_with<false>(geo, spring, dt);
