@@ -100,7 +100,7 @@ struct LinearSpringDashpot {
   // The onset rule of this model (a branch taken once per contact; a loop over contacts
   // calls evaluate_with<kTouch> with the rule chosen outside it). The touch law only where
   // the contact has an event: elsewhere the classic law gives its bits at about half the
-  // cost (the walls, a scalar loop).
+  // cost (for scalar callers: the wall step's fault path, the tests).
   ContactForce evaluate(const ContactGeometry& g, double& xi, double dt) const noexcept {
     return onset_touch && has_event(g, xi, dt) ? evaluate_with<true>(g, xi, dt)
                                                : evaluate_with<false>(g, xi, dt);

@@ -304,7 +304,7 @@ void wall_forces(Engine& e, std::size_t lo, std::size_t hi, const BoxState& b, s
   std::size_t marked = 0, i = lo;
 #if VIBRODEM_AVX512_WALLS
   // Sixteen disks at a time: the marks as a mask, the marked slots compressed into the list
-  // (no branch; the scalar loop below cost about 2 cycles a disk, 3 % of a resting bed's step).
+  // (no branch; as the scalar loop below it was 2.7 % of a resting bed's step, perf record).
   const __m512i lane = _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
   const __m128i mark = _mm_set1_epi8(static_cast<char>(kNearWall));
   for (; i + 16 <= hi; i += 16) {
