@@ -8,6 +8,13 @@
 
 #include "../pair_gather.hpp"
 
+#if defined(__AVX512F__) && defined(__AVX512VL__)
+#define VIBRODEM_AVX512_EVENTS 1
+#include <immintrin.h>
+#else
+#define VIBRODEM_AVX512_EVENTS 0
+#endif
+
 namespace vibrodem {
 
 namespace {
@@ -77,16 +84,16 @@ struct BatchInputs {
 // overlap that breaks safety.max_overlap (0 if none).
 // The contacts of stage 2 marked with an event of the touch onset (1-5 % of a step's
 // contacts in the shaken bed, about 2.5 per band: those that start or end, or whose cone
-// closes; `events` of them), evaluated once more with the touch law; the normal force and
-// the overlap are the same. The marks are tested eight at a time (a run of eight contacts
-// without an event costs one vector test, and the scan stops at the last event) into a list
-// of the marked contacts, padded to whole groups of eight with copies of its last entry, and
-// the touch law runs eight lanes at a time over that list (a copy computes and stores the
-// same values as its original). With a plain loop over the list the compiler ran the
-// few events of a band through its scalar remainder loop.
+// closes), evaluated once more with the touch law; the normal force and the overlap are the
+// same. The marks are listed eight at a time (with AVX-512 without a branch, the marked
+// indices of a group compressed into the list: a branch per group on whether it holds a
+// mark mispredicts about as often as a group holds one), the list is padded to
+// whole groups of eight with copies of its last entry, and the touch law runs eight lanes at
+// a time over that list (a copy computes and stores the same values as its original). With
+// a plain loop over the list the compiler ran the few events of a band through its scalar
+// remainder loop.
 template <class F>
-void redo_events(const Engine& e, ContactBatch& batch, std::size_t m_pad,
-                 std::size_t events) noexcept {
+void redo_events(const Engine& e, ContactBatch& batch, std::size_t m_pad) noexcept {
   constexpr std::size_t kLanes = ContactBatch::kLanes;
   const double dt = e.params.dt;
   const LinearSpringDashpot pm = e.params.pair_model;
@@ -94,7 +101,17 @@ void redo_events(const Engine& e, ContactBatch& batch, std::size_t m_pad,
   const std::int64_t* __restrict marks = batch.event.data();
   std::int32_t* __restrict list = batch.event_list.data();
   std::size_t n = 0;
-  for (std::size_t k = 0; k < m_pad && n < events; k += kLanes) {
+#if VIBRODEM_AVX512_EVENTS
+  const __m256i lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+  for (std::size_t k = 0; k < m_pad; k += kLanes) {
+    const __m512i m = _mm512_loadu_si512(marks + k);
+    const __mmask8 on = _mm512_test_epi64_mask(m, m);
+    const __m256i q = _mm256_add_epi32(_mm256_set1_epi32(static_cast<int>(k)), lane);
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(list + n), _mm256_maskz_compress_epi32(on, q));
+    n += static_cast<std::size_t>(__builtin_popcount(on));
+  }
+#else
+  for (std::size_t k = 0; k < m_pad; k += kLanes) {
     std::int64_t any = 0;
 #pragma omp simd reduction(| : any)
     for (std::size_t i = 0; i < kLanes; ++i) any |= marks[k + i];
@@ -104,6 +121,8 @@ void redo_events(const Engine& e, ContactBatch& batch, std::size_t m_pad,
       n += static_cast<std::size_t>(marks[k + i]);
     }
   }
+#endif
+  if (n == 0) return;
   // n <= m_pad, a multiple of kLanes, and the list has m_pad + 2 kLanes entries.
   const std::size_t n_pad = (n + kLanes - 1) / kLanes * kLanes;
   for (std::size_t q = n; q < n_pad; ++q) list[q] = list[n - 1];
@@ -136,8 +155,7 @@ double evaluate_contacts_with(const Engine& e, ContactBatch& batch, std::size_t 
   const BatchInputs in(batch);
   const ContactBatch::Results<double> out = batch.results();
   std::int64_t* __restrict out_event = batch.event.data();
-  std::size_t events = 0;
-#pragma omp simd reduction(max : worst_overlap) reduction(+ : events)
+#pragma omp simd reduction(max : worst_overlap)
   for (std::size_t j = 0; j < m_pad; ++j) {
     const double d = F::kUniform ? u.d : in.d[j];
     const ContactGeometry geo = in.template geometry<F>(u, j);
@@ -149,9 +167,7 @@ double evaluate_contacts_with(const Engine& e, ContactBatch& batch, std::size_t 
       // The classic law lane-parallel; with the touch onset the contacts with an event are
       // marked and evaluated again below (the same result as the touch law everywhere).
       if constexpr (kTouch) {
-        const bool event = pm.has_event(geo, spring, dt);
-        out_event[j] = event ? 1 : 0;
-        events += event ? 1 : 0;
+        out_event[j] = pm.has_event(geo, spring, dt) ? 1 : 0;
       }
       const ContactForce cf = pm.template evaluate_with<false>(geo, spring, dt);
       f_n = cf.f_n;
@@ -171,7 +187,7 @@ double evaluate_contacts_with(const Engine& e, ContactBatch& batch, std::size_t 
     worst_overlap = ov > worst_overlap ? ov : worst_overlap;
   }
   if constexpr (kTouch) {
-    if (events > 0) redo_events<F>(e, batch, m_pad, events);
+    redo_events<F>(e, batch, m_pad);
   }
   return worst_overlap;
 }
