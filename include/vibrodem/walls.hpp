@@ -10,6 +10,18 @@ namespace vibrodem {
 
 enum Wall : int { kLeft = 0, kRight = 1, kBottom = 2, kLid = 3 };
 
+// sin x and cos x. glibc's sincos shares one argument reduction and gives the bits of its sin
+// and cos (checked on 2e7 arguments, and the same trajectories); GCC 12 did not merge the two
+// calls here itself. perf, BM_StepPhases N = 200: sin + cos 1.37 % of the step, sincos 1.08 %.
+inline void sin_cos(double x, double& s, double& c) noexcept {
+#if defined(__GLIBC__)
+  ::sincos(x, &s, &c);
+#else
+  s = std::sin(x);
+  c = std::cos(x);
+#endif
+}
+
 // State of the box at one instant: side walls at -width/2 and +width/2. The
 // bottom is driven; when the whole cell shakes (move_side_walls) the side walls
 // and the lid (at z_bottom + height) move with it, otherwise they stay fixed
@@ -53,8 +65,8 @@ struct Drive {
   BoxState at(double t) const noexcept {
     // A static box (amplitude 0) needs no sine.
     const bool still = amplitude == 0;
-    const double s = still ? 0.0 : std::sin(omega * t + phase);
-    const double c = still ? 0.0 : std::cos(omega * t + phase);
+    double s = 0.0, c = 0.0;
+    if (!still) sin_cos(omega * t + phase, s, c);
     double a = amplitude, da = 0;
     if (ramp_time > 0 && t < ramp_time) {
       a = amplitude * (t / ramp_time);
