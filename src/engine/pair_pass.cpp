@@ -7,13 +7,7 @@
 #include <cstring>
 
 #include "../pair_gather.hpp"
-
-#if defined(__AVX512F__) && defined(__AVX512VL__)
-#define VIBRODEM_AVX512_EVENTS 1
-#include <immintrin.h>
-#else
-#define VIBRODEM_AVX512_EVENTS 0
-#endif
+#include "vibrodem/engine/mark_list.hpp"
 
 namespace vibrodem {
 
@@ -85,13 +79,11 @@ struct BatchInputs {
 // The contacts of stage 2 marked with an event of the touch onset (1-5 % of a step's
 // contacts in the shaken bed, about 2.5 per band: those that start or end, or whose cone
 // closes), evaluated once more with the touch law; the normal force and the overlap are the
-// same. The marks are listed eight at a time (with AVX-512 without a branch, the marked
-// indices of a group compressed into the list: a branch per group on whether it holds a
-// mark mispredicts about as often as a group holds one), the list is padded to
-// whole groups of eight with copies of its last entry, and the touch law runs eight lanes at
-// a time over that list (a copy computes and stores the same values as its original). With
-// a plain loop over the list the compiler ran the few events of a band through its scalar
-// remainder loop.
+// same. The marks are listed without a branch (list_marked, engine/mark_list.hpp), the list
+// is padded to whole groups of eight with copies of its last entry, and the touch law runs
+// eight lanes at a time over that list (a copy computes and stores the same values as its
+// original). With a plain loop over the list the compiler ran the few events of a band
+// through its scalar remainder loop.
 template <class F>
 void redo_events(const Engine& e, ContactBatch& batch, std::size_t m_pad) noexcept {
   constexpr std::size_t kLanes = ContactBatch::kLanes;
@@ -100,28 +92,7 @@ void redo_events(const Engine& e, ContactBatch& batch, std::size_t m_pad) noexce
   const UniformDisk u = e.uniform;
   const std::int64_t* __restrict marks = batch.event.data();
   std::int32_t* __restrict list = batch.event_list.data();
-  std::size_t n = 0;
-#if VIBRODEM_AVX512_EVENTS
-  const __m256i lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
-  for (std::size_t k = 0; k < m_pad; k += kLanes) {
-    const __m512i m = _mm512_loadu_si512(marks + k);
-    const __mmask8 on = _mm512_test_epi64_mask(m, m);
-    const __m256i q = _mm256_add_epi32(_mm256_set1_epi32(static_cast<int>(k)), lane);
-    _mm256_storeu_si256(reinterpret_cast<__m256i*>(list + n), _mm256_maskz_compress_epi32(on, q));
-    n += static_cast<std::size_t>(__builtin_popcount(on));
-  }
-#else
-  for (std::size_t k = 0; k < m_pad; k += kLanes) {
-    std::int64_t any = 0;
-#pragma omp simd reduction(| : any)
-    for (std::size_t i = 0; i < kLanes; ++i) any |= marks[k + i];
-    if (any == 0) continue;
-    for (std::size_t i = 0; i < kLanes; ++i) {  // marks are 0 or 1
-      list[n] = static_cast<std::int32_t>(k + i);
-      n += static_cast<std::size_t>(marks[k + i]);
-    }
-  }
-#endif
+  const std::size_t n = list_marked(marks, m_pad, list);
   if (n == 0) return;
   // n <= m_pad, a multiple of kLanes, and the list has m_pad + 2 kLanes entries.
   const std::size_t n_pad = (n + kLanes - 1) / kLanes * kLanes;

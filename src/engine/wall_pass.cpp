@@ -3,6 +3,8 @@
 
 #include <cmath>
 
+#include "vibrodem/engine/mark_list.hpp"
+
 #if defined(__AVX512F__) && defined(__AVX512VL__) && defined(__AVX512BW__)
 #define VIBRODEM_AVX512_WALLS 1
 #include <immintrin.h>
@@ -172,23 +174,7 @@ void wall_contacts(const LinearSpringDashpot& wm, double dt, double max_overlap,
 void wall_events(const LinearSpringDashpot& wm, double dt, WallLanes& L) noexcept {
   constexpr std::size_t kAll = 4 * kWallLanes;
   const std::int64_t* ev = &L.event[0][0];
-  std::size_t n = 0;
-#if VIBRODEM_AVX512_WALLS
-  // Eight at a time, the marked indices compressed into the list (as the pair pass's).
-  const __m256i lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
-  for (std::size_t k = 0; k < kAll; k += 8) {
-    const __m512i m = _mm512_load_si512(ev + k);
-    const __mmask8 on = _mm512_test_epi64_mask(m, m);
-    const __m256i q = _mm256_add_epi32(_mm256_set1_epi32(static_cast<int>(k)), lane);
-    _mm256_storeu_si256(reinterpret_cast<__m256i*>(L.list + n), _mm256_maskz_compress_epi32(on, q));
-    n += static_cast<std::size_t>(__builtin_popcount(on));
-  }
-#else
-  for (std::size_t q = 0; q < kAll; ++q) {
-    L.list[n] = static_cast<std::int32_t>(q);
-    n += static_cast<std::size_t>(ev[q]);
-  }
-#endif
+  const std::size_t n = list_marked(ev, kAll, L.list);
   if (n == 0) return;
   const std::size_t n_pad = (n + kWallLanes - 1) / kWallLanes * kWallLanes;
   for (std::size_t q = n; q < n_pad; ++q) L.list[q] = L.list[n - 1];
