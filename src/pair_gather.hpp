@@ -105,6 +105,8 @@ std::size_t touching_pairs(const PairColumns pc, const double* xz, std::size_t p
   double* __restrict out_ra = b.r_a.data();
   double* __restrict out_rc = b.r_c.data();
   double* __restrict out_spring = b.spring.data();
+  std::int32_t* __restrict out_group = b.touch_group.data();
+  std::size_t groups = 0;
   const __m512d d_uniform = _mm512_set1_pd(pc.uniform_d);
   const __m512d d2_uniform = _mm512_mul_pd(d_uniform, d_uniform);
   for (std::size_t p = p0; p < p1; p += 8) {
@@ -129,6 +131,7 @@ std::size_t touching_pairs(const PairColumns pc, const double* xz, std::size_t p
     const __mmask8 on =
         _mm512_mask_cmp_pd_mask(live, r2, kUniform ? d2_uniform : _mm512_mul_pd(d, d), _CMP_LT_OQ);
     if (on == 0) continue;
+    out_group[groups++] = static_cast<std::int32_t>(256 * ((p - p0) / 8) + on);
     const auto keep = [&](double* out, __m512d v) {
       _mm512_storeu_pd(out + m, _mm512_maskz_compress_pd(on, v));
     };
@@ -156,6 +159,7 @@ std::size_t touching_pairs(const PairColumns pc, const double* xz, std::size_t p
     }
     m += static_cast<std::size_t>(__builtin_popcount(on));
   }
+  b.touch_groups = groups;
   return m;
 }
 

@@ -32,6 +32,11 @@ struct ContactBatch {
   // the compiler vectorise the contact law 64 (bytes) contacts at a time, spilling.
   std::vector<std::int64_t> event;
   std::vector<std::int32_t> event_list;  // the marked contacts, in order (stage 2)
+  // With AVX-512, from stage 1 for the springs' stores: the band's groups of eight pairs that
+  // hold a touching pair, in order, each as 256 g + the mask of its touching pairs (bit l:
+  // pair 8 g + l), and how many there are.
+  std::vector<std::int32_t> touch_group;
+  std::size_t touch_groups = 0;
   // The result columns as plain pointers: T = double to write them (stage 2), const double
   // to read them (stage 3).
   template <class T>
@@ -59,15 +64,18 @@ struct ContactBatch {
     for (auto* v : double_columns()) v->reserve(pairs + 2 * kLanes);
     touch.reserve(pairs + 2 * kLanes);
     event.reserve(pairs + 2 * kLanes);
+    touch_group.reserve(pairs / kLanes + 2);
   }
   void resize(std::size_t pairs) {
     for (auto* v : int_columns()) v->resize(pairs + 2 * kLanes);
     for (auto* v : double_columns()) v->resize(pairs + 2 * kLanes);
     touch.resize(pairs + 2 * kLanes);
     event.resize(pairs + 2 * kLanes);
+    touch_group.resize(pairs / kLanes + 2);
   }
   std::size_t bytes() const noexcept {
-    return touch.capacity() + event.capacity() * sizeof(std::int64_t) +
+    return touch.capacity() + touch_group.capacity() * sizeof(std::int32_t) +
+           event.capacity() * sizeof(std::int64_t) +
            (pair.capacity() * 4 + near_wall.capacity()) * sizeof(std::int32_t) +
            rx.capacity() * 16 * sizeof(double);
   }

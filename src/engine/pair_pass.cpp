@@ -182,8 +182,12 @@ void scatter_contacts(Engine& e, const ContactBatch& batch, std::size_t m, std::
   double* __restrict tq = e.p.torque.data();
   const std::int32_t* __restrict cross_slot = e.split.cross_slot.data();
   CrossForce* __restrict cross = e.split.cross_force.data();
+#if !VIBRODEM_AVX512_GATHER
   double* __restrict xi_next = e.springs.value[clock.parity ^ 1].data();
   std::uint32_t* __restrict stamp_next = e.springs.stamp[clock.parity ^ 1].data();
+#else
+  (void)clock;
+#endif
   const std::int32_t* __restrict in_pair = batch.pair.data();
   const std::int32_t* __restrict in_first = batch.first.data();
   const std::int32_t* __restrict in_second = batch.second.data();
@@ -204,7 +208,6 @@ void scatter_contacts(Engine& e, const ContactBatch& batch, std::size_t m, std::
   auto cur = static_cast<std::size_t>(in_first[0]);
   double sx = fx[cur], sz = fz[cur], st = F::kFriction ? tq[cur] : 0.0;
   for (std::size_t j = 0; j < m; ++j) {
-    const auto q = static_cast<std::size_t>(in_pair[j]);
     const auto a = static_cast<std::size_t>(in_first[j]),
                c = static_cast<std::size_t>(in_second[j]);
     if (a != cur) {
@@ -222,23 +225,52 @@ void scatter_contacts(Engine& e, const ContactBatch& batch, std::size_t m, std::
     sz += pz;
     if constexpr (F::kFriction) {
       st -= out.ta[j];
+#if !VIBRODEM_AVX512_GATHER  // (with AVX-512: commit_springs)
       if constexpr (F::kCommit) {
-        xi_next[q] = out.spring_new[j];
-        stamp_next[q] = clock.stamp + 1;
+        xi_next[in_pair[j]] = out.spring_new[j];
+        stamp_next[in_pair[j]] = clock.stamp + 1;
       }
+#endif
     }
     if (c < hi) {
       fx[c] -= px;
       fz[c] -= pz;
       if constexpr (F::kFriction) tq[c] -= tc;
     } else {
-      cross[cross_slot[q]] = CrossForce{-px, -pz, F::kFriction ? -tc : 0.0};
+      cross[cross_slot[in_pair[j]]] = CrossForce{-px, -pz, F::kFriction ? -tc : 0.0};
     }
   }
   fx[cur] = sx;
   fz[cur] = sz;
   if constexpr (F::kFriction) tq[cur] = st;
 }
+
+#if VIBRODEM_AVX512_GATHER
+// The springs of the band's touching pairs (from p0), stamped for the next step, into the
+// other parity's buffer, eight pairs at a time over the groups that stage 1 listed as holding
+// a touching pair: a group's contacts are consecutive in the batch, so their new springs are
+// expanded back to the group's touching lanes and stored under that mask.
+// The same values in the same places as a store per contact in the scatter, without its two
+// scalar stores and two loads per contact.
+template <class F>
+void commit_springs(Engine& e, const ContactBatch& batch, std::size_t p0,
+                    SpringClock clock) noexcept {
+  double* __restrict xi_next = e.springs.value[clock.parity ^ 1].data();
+  std::uint32_t* __restrict stamp_next = e.springs.stamp[clock.parity ^ 1].data();
+  const std::int32_t* __restrict group = batch.touch_group.data();
+  const double* __restrict spring_new = batch.spring_new.data();
+  const __m256i stamp = _mm256_set1_epi32(static_cast<int>(clock.stamp + 1));
+  std::size_t j = 0;
+  for (std::size_t k = 0; k < batch.touch_groups; ++k) {
+    const std::size_t p = p0 + 8 * static_cast<std::size_t>(group[k] / 256);
+    const auto on = static_cast<__mmask8>(group[k] & 255);
+    const __m512d v = _mm512_maskz_expand_pd(on, _mm512_loadu_pd(spring_new + j));
+    _mm512_mask_storeu_pd(xi_next + p, on, v);
+    _mm256_mask_storeu_epi32(stamp_next + p, on, stamp);
+    j += static_cast<std::size_t>(__builtin_popcount(on));
+  }
+}
+#endif
 
 }  // namespace
 
@@ -269,6 +301,11 @@ void pair_pass(Engine& e, int b0, int b1, SpringClock clock, ContactBatch& batch
     const std::size_t m_pad = gather::pad<F::kFriction, F::kUniform>(batch, m);
     gather::relative_velocities<F::kFriction>(e.mirrors.vw.data(), m_pad, batch);
     const double worst_overlap = evaluate_contacts<F>(e, batch, m_pad);
+#if VIBRODEM_AVX512_GATHER
+    if constexpr (F::kCommit) {
+      if (m > 0) commit_springs<F>(e, batch, p0, clock);
+    }
+#endif
     scatter_contacts<F>(e, batch, m, hi, clock, worst_overlap > 0.0, fault);
   }
 }
