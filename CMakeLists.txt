@@ -7,6 +7,8 @@ option(VIBRODEM_BUILD_BENCH "Build the Google Benchmark suite" ON)
 option(VIBRODEM_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(VIBRODEM_WERROR "Treat compiler warnings as errors" OFF)
 option(VIBRODEM_MPI "Build the MPI sweep: mpirun -np K vibrodem sweep (docs/long_runs.md)" OFF)
+set(VIBRODEM_ARCH "" CACHE STRING
+  "Instruction set to compile for, as -march=VALUE (e.g. x86-64-v3: AVX2 without AVX-512); overrides VIBRODEM_NATIVE")
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -28,7 +30,9 @@ target_compile_features(vibrodem_flags INTERFACE cxx_std_17)
 target_compile_options(vibrodem_flags INTERFACE -Wall -Wextra -Wpedantic -fno-math-errno
   $<$<BOOL:${VIBRODEM_WERROR}>:-Werror>
   $<$<CONFIG:Release>:-O3>)
-if(VIBRODEM_NATIVE)
+if(VIBRODEM_ARCH)
+  target_compile_options(vibrodem_flags INTERFACE -march=${VIBRODEM_ARCH})
+elseif(VIBRODEM_NATIVE)
   target_compile_options(vibrodem_flags INTERFACE -march=native)
 endif()
 if(VIBRODEM_SANITIZE)

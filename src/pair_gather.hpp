@@ -2,11 +2,12 @@
 //
 // The disks' kinematics are read from two interleaved mirrors of the particle columns
 // that the kernel keeps (inside a batch of steps they are the state): (x, z) per slot,
-// and (vx, vz, omega, R) per slot. Building vectors from 16- and 32-byte loads of these records plus permutes is
-// much cheaper on these machines than hardware gathers from the separate columns
+// and (vx, vz, omega, R) per slot. Building vectors from 16- and 32-byte loads of these records
+// plus permutes is much cheaper on these machines than hardware gathers from the separate columns
 // (docs/performance.md). With AVX-512 (F, VL, BW, DQ) the loads and the compaction are
-// written with intrinsics; otherwise a portable version computes the same quantities
-// from the same records.
+// written with intrinsics; with AVX2 and FMA (no AVX-512) likewise, four lanes at a time with
+// the compaction through a permutation table; otherwise a portable version computes the
+// same quantities from the same records.
 #pragma once
 
 #include <cstddef>
@@ -19,6 +20,13 @@
 #include <immintrin.h>
 #else
 #define VIBRODEM_AVX512_GATHER 0
+#endif
+
+#include "vibrodem/engine/avx2_compress.hpp"
+#if !VIBRODEM_AVX512_GATHER && VIBRODEM_AVX2_COMPRESS
+#define VIBRODEM_AVX2_GATHER 1
+#else
+#define VIBRODEM_AVX2_GATHER 0
 #endif
 
 #include "vibrodem/contact_batch.hpp"
@@ -197,6 +205,153 @@ void relative_velocities(const double* vw, std::size_t m_pad, ContactBatch& b) {
       const __m512d w1 = _mm512_permutex2var_pd(v[2], hi, v[3]);
       _mm512_storeu_pd(out_spin + k, _mm512_maskz_shuffle_f64x2(0xFF, w0, w1, _MM_SHUFFLE(1, 0, 1, 0)));
     }
+  }
+}
+
+#elif VIBRODEM_AVX2_GATHER
+
+// Two 16-byte records xz[2 i], xz[2 j] as one vector.
+inline __m256d load2x2(const double* xz, std::int32_t i, std::int32_t j) {
+  return _mm256_insertf128_pd(_mm256_castpd128_pd256(_mm_loadu_pd(xz + 2 * i)),
+                              _mm_loadu_pd(xz + 2 * j), 1);
+}
+
+// Four doubles from q, or (the band's last group, live < 8) only the lanes below `live`
+// counted from `first_lane` (the others 0).
+inline __m256d load4_live(const double* q, std::size_t first_lane, std::size_t live) {
+  if (live == 8) return _mm256_loadu_pd(q);
+  const __m256i lanes = _mm256_setr_epi64x(0, 1, 2, 3);
+  const __m256i bound = _mm256_set1_epi64x(static_cast<long long>(live - first_lane));
+  return _mm256_maskload_pd(q, _mm256_cmpgt_epi64(bound, lanes));
+}
+inline __m128i load4_live(const std::uint32_t* q, std::size_t first_lane, std::size_t live) {
+  if (live == 8) return _mm_loadu_si128(reinterpret_cast<const __m128i*>(q));
+  const __m128i lanes = _mm_setr_epi32(0, 1, 2, 3);
+  const __m128i bound = _mm_set1_epi32(static_cast<int>(live - first_lane));
+  return _mm_maskload_epi32(reinterpret_cast<const int*>(q), _mm_cmpgt_epi32(bound, lanes));
+}
+
+// Stage 1 as with AVX-512, eight pairs at a time in two halves of four: the same distance
+// test (r^2 = fma(rx, rx, rz rz) < d^2) and the same values kept, the compaction through the
+// permutation table of avx2_compress.hpp.
+template <bool kFriction, bool kUniform>
+std::size_t touching_pairs(const PairColumns pc, const double* xz, std::size_t p0, std::size_t p1,
+                           ContactBatch& b) {
+  const __m256i lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+  const __m128i tick = _mm_set1_epi32(static_cast<int>(pc.tick));
+  std::size_t m = 0;
+  alignas(32) std::int32_t tail_a[8], tail_c[8];
+  std::int32_t* __restrict out_pair = b.pair.data();
+  std::int32_t* __restrict out_a = b.first.data();
+  std::int32_t* __restrict out_c = b.second.data();
+  double* __restrict out_rx = b.rx.data();
+  double* __restrict out_rz = b.rz.data();
+  double* __restrict out_d = b.d.data();
+  double* __restrict out_meff = b.m_eff.data();
+  double* __restrict out_ra = b.r_a.data();
+  double* __restrict out_rc = b.r_c.data();
+  double* __restrict out_spring = b.spring.data();
+  std::int32_t* __restrict out_group = b.touch_group.data();
+  std::size_t groups = 0;
+  const __m256d d_uniform = _mm256_set1_pd(pc.uniform_d);
+  const __m256d d2_uniform = _mm256_mul_pd(d_uniform, d_uniform);
+  for (std::size_t p = p0; p < p1; p += 8) {
+    const std::size_t n8 = p1 - p < 8 ? p1 - p : 8;
+    const std::int32_t* ia = pc.first + p;
+    const std::int32_t* ic = pc.second + p;
+    if (n8 < 8) {  // the band's last pairs: repeat the last one in the idle lanes
+      for (std::size_t j = 0; j < 8; ++j) {
+        tail_a[j] = ia[j < n8 ? j : n8 - 1];
+        tail_c[j] = ic[j < n8 ? j : n8 - 1];
+      }
+      ia = tail_a;
+      ic = tail_c;
+    }
+    __m256d rx[2], rz[2], d[2];
+    unsigned on = 0;
+    for (int h = 0; h < 2; ++h) {
+      const std::int32_t* a = ia + 4 * h;
+      const std::int32_t* c = ic + 4 * h;
+      // (x, z) of pairs 0 and 2, and of pairs 1 and 3, of the half: unpacked in pair order.
+      const __m256d s02 = _mm256_sub_pd(load2x2(xz, a[0], a[2]), load2x2(xz, c[0], c[2]));
+      const __m256d s13 = _mm256_sub_pd(load2x2(xz, a[1], a[3]), load2x2(xz, c[1], c[3]));
+      rx[h] = _mm256_unpacklo_pd(s02, s13);
+      rz[h] = _mm256_unpackhi_pd(s02, s13);
+      d[h] = kUniform ? d_uniform : load4_live(pc.d + p + 4 * h, 4 * h, n8);
+      const __m256d r2 = _mm256_fmadd_pd(rx[h], rx[h], _mm256_mul_pd(rz[h], rz[h]));
+      const __m256d d2 = kUniform ? d2_uniform : _mm256_mul_pd(d[h], d[h]);
+      on |= static_cast<unsigned>(_mm256_movemask_pd(_mm256_cmp_pd(r2, d2, _CMP_LT_OQ))) << (4 * h);
+    }
+    on &= (1u << n8) - 1u;
+    if (on == 0) continue;
+    out_group[groups++] = static_cast<std::int32_t>(256 * ((p - p0) / 8) + on);
+    const unsigned lo = on & 15u, hi = on >> 4;
+    const auto n_lo = static_cast<std::size_t>(__builtin_popcount(lo));
+    const auto keep = [&](double* out, __m256d v_lo, __m256d v_hi) {
+      _mm256_storeu_pd(out + m, avx2::compress_pd(v_lo, lo));
+      _mm256_storeu_pd(out + m + n_lo, avx2::compress_pd(v_hi, hi));
+    };
+    const auto keep_i = [&](std::int32_t* out, __m256i v) {
+      _mm256_storeu_si256(reinterpret_cast<__m256i*>(out + m), avx2::compress_epi32(v, on));
+    };
+    keep_i(out_pair, _mm256_add_epi32(_mm256_set1_epi32(static_cast<int>(p)), lane));
+    keep_i(out_a, _mm256_loadu_si256(reinterpret_cast<const __m256i*>(ia)));
+    keep_i(out_c, _mm256_loadu_si256(reinterpret_cast<const __m256i*>(ic)));
+    keep(out_rx, rx[0], rx[1]);
+    keep(out_rz, rz[0], rz[1]);
+    if constexpr (!kUniform) {
+      keep(out_d, d[0], d[1]);
+      keep(out_meff, load4_live(pc.m_eff + p, 0, n8), load4_live(pc.m_eff + p + 4, 4, n8));
+    }
+    if constexpr (kFriction) {
+      if constexpr (!kUniform) {
+        keep(out_ra, load4_live(pc.r_a + p, 0, n8), load4_live(pc.r_a + p + 4, 4, n8));
+        keep(out_rc, load4_live(pc.r_c + p, 0, n8), load4_live(pc.r_c + p + 4, 4, n8));
+      }
+      // The spring where its stamp is this step's (else +0, as a masked load gives).
+      __m256d s[2];
+      for (int h = 0; h < 2; ++h) {
+        const __m128i valid = _mm_cmpeq_epi32(load4_live(pc.stamp + p + 4 * h, 4 * h, n8), tick);
+        s[h] = _mm256_and_pd(load4_live(pc.spring + p + 4 * h, 4 * h, n8),
+                             _mm256_castsi256_pd(_mm256_cvtepi32_epi64(valid)));
+      }
+      keep(out_spring, s[0], s[1]);
+    }
+    m += static_cast<std::size_t>(__builtin_popcount(on));
+  }
+  b.touch_groups = groups;
+  return m;
+}
+
+// Stage 1b as with AVX-512: each contact's two 32-byte records (vx, vz, omega, R) read whole,
+// four contacts' differences transposed into the columns.
+template <bool kFriction>
+void relative_velocities(const double* vw, std::size_t m_pad, ContactBatch& b) {
+  const std::int32_t* __restrict in_a = b.first.data();
+  const std::int32_t* __restrict in_c = b.second.data();
+  double* __restrict out_dvx = b.dvx.data();
+  double* __restrict out_dvz = b.dvz.data();
+  double* __restrict out_spin = b.spin.data();
+  for (std::size_t k = 0; k < m_pad; k += 4) {
+    __m256d v[4];  // contact k + j: (dvx, dvz, spin, -)
+    for (int j = 0; j < 4; ++j) {
+      const __m256d ra = _mm256_loadu_pd(vw + 4 * in_a[k + static_cast<std::size_t>(j)]);
+      const __m256d rc = _mm256_loadu_pd(vw + 4 * in_c[k + static_cast<std::size_t>(j)]);
+      v[j] = _mm256_sub_pd(ra, rc);
+      if constexpr (kFriction) {
+        // (omega, R) -> (omega R, R omega): lane 2 is the surface speed.
+        const __m256d wa = _mm256_mul_pd(ra, _mm256_permute_pd(ra, 0x5));
+        const __m256d wc = _mm256_mul_pd(rc, _mm256_permute_pd(rc, 0x5));
+        v[j] = _mm256_blend_pd(v[j], _mm256_add_pd(wa, wc), 0x4);
+      }
+    }
+    const __m256d t0 = _mm256_unpacklo_pd(v[0], v[1]);  // dvx 0 1, spin 0 1
+    const __m256d t1 = _mm256_unpackhi_pd(v[0], v[1]);  // dvz 0 1
+    const __m256d t2 = _mm256_unpacklo_pd(v[2], v[3]);
+    const __m256d t3 = _mm256_unpackhi_pd(v[2], v[3]);
+    _mm256_storeu_pd(out_dvx + k, _mm256_permute2f128_pd(t0, t2, 0x20));
+    _mm256_storeu_pd(out_dvz + k, _mm256_permute2f128_pd(t1, t3, 0x20));
+    if constexpr (kFriction) _mm256_storeu_pd(out_spin + k, _mm256_permute2f128_pd(t0, t2, 0x31));
   }
 }
 

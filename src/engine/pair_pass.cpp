@@ -183,7 +183,7 @@ void scatter_contacts(Engine& e, const ContactBatch& batch, std::size_t m, std::
   double* __restrict tq = e.p.torque.data();
   const std::int32_t* __restrict cross_slot = e.split.cross_slot.data();
   CrossForce* __restrict cross = e.split.cross_force.data();
-#if !VIBRODEM_AVX512_GATHER
+#if !VIBRODEM_AVX512_GATHER && !VIBRODEM_AVX2_GATHER
   double* __restrict xi_next = e.springs.value[clock.parity ^ 1].data();
   std::uint32_t* __restrict stamp_next = e.springs.stamp[clock.parity ^ 1].data();
 #else
@@ -226,7 +226,7 @@ void scatter_contacts(Engine& e, const ContactBatch& batch, std::size_t m, std::
     sz += pz;
     if constexpr (F::kFriction) {
       st -= out.ta[j];
-#if !VIBRODEM_AVX512_GATHER  // (with AVX-512: commit_springs)
+#if !VIBRODEM_AVX512_GATHER && !VIBRODEM_AVX2_GATHER  // (else: commit_springs)
       if constexpr (F::kCommit) {
         xi_next[in_pair[j]] = out.spring_new[j];
         stamp_next[in_pair[j]] = clock.stamp + 1;
@@ -271,6 +271,52 @@ void commit_springs(Engine& e, const ContactBatch& batch, std::size_t p0,
     j += static_cast<std::size_t>(__builtin_popcount(on));
   }
 }
+#elif VIBRODEM_AVX2_GATHER
+// As with AVX-512, four lanes at a time: a group's new springs expanded to its touching lanes
+// (avx2_compress.hpp) and blended into the group's eight springs and stamps, which are
+// loaded and stored whole. Only the band's own pairs may be loaded and stored so (the
+// springs of the next band's pairs are another thread's): the band's last group, when it
+// reaches past the band's pairs (p1), is stored pair by pair.
+template <class F>
+void commit_springs(Engine& e, const ContactBatch& batch, std::size_t p0, std::size_t p1,
+                    SpringClock clock) noexcept {
+  double* __restrict xi_next = e.springs.value[clock.parity ^ 1].data();
+  std::uint32_t* __restrict stamp_next = e.springs.stamp[clock.parity ^ 1].data();
+  const std::int32_t* __restrict group = batch.touch_group.data();
+  const double* __restrict spring_new = batch.spring_new.data();
+  const __m256i stamp = _mm256_set1_epi32(static_cast<int>(clock.stamp + 1));
+  const __m256i bit = _mm256_setr_epi32(1, 2, 4, 8, 16, 32, 64, 128);
+  std::size_t j = 0;
+  for (std::size_t k = 0; k < batch.touch_groups; ++k) {
+    const std::size_t p = p0 + 8 * static_cast<std::size_t>(group[k] / 256);
+    const auto on = static_cast<unsigned>(group[k] & 255);
+    if (p + 8 <= p1) {
+      const unsigned lo = on & 15u, hi = on >> 4;
+      const auto n_lo = static_cast<std::size_t>(__builtin_popcount(lo));
+      const __m256i sel =
+          _mm256_cmpeq_epi32(_mm256_and_si256(_mm256_set1_epi32(static_cast<int>(on)), bit), bit);
+      const __m256d sel_lo =
+          _mm256_castsi256_pd(_mm256_cvtepi32_epi64(_mm256_castsi256_si128(sel)));
+      const __m256d sel_hi =
+          _mm256_castsi256_pd(_mm256_cvtepi32_epi64(_mm256_extracti128_si256(sel, 1)));
+      const __m256d v_lo = avx2::expand_pd(_mm256_loadu_pd(spring_new + j), lo);
+      const __m256d v_hi = avx2::expand_pd(_mm256_loadu_pd(spring_new + j + n_lo), hi);
+      _mm256_storeu_pd(xi_next + p, _mm256_blendv_pd(_mm256_loadu_pd(xi_next + p), v_lo, sel_lo));
+      _mm256_storeu_pd(xi_next + p + 4,
+                       _mm256_blendv_pd(_mm256_loadu_pd(xi_next + p + 4), v_hi, sel_hi));
+      auto* st = reinterpret_cast<__m256i*>(stamp_next + p);
+      _mm256_storeu_si256(st, _mm256_blendv_epi8(_mm256_loadu_si256(st), stamp, sel));
+    } else {
+      std::size_t r = j;
+      for (unsigned l = 0; l < 8; ++l)
+        if ((on >> l) & 1u) {
+          xi_next[p + l] = spring_new[r++];
+          stamp_next[p + l] = clock.stamp + 1;
+        }
+    }
+    j += static_cast<std::size_t>(__builtin_popcount(on));
+  }
+}
 #endif
 
 }  // namespace
@@ -303,9 +349,9 @@ void pair_pass(Engine& e, int b0, int b1, SpringClock clock, ContactBatch& batch
     gather::relative_velocities<F::kFriction>(e.mirrors.vw.data(), m_pad, batch);
     const double worst_overlap = evaluate_contacts<F>(e, batch, m_pad);
 #if VIBRODEM_AVX512_GATHER
-    if constexpr (F::kCommit) {
-      if (m > 0) commit_springs<F>(e, batch, p0, clock);
-    }
+    if constexpr (F::kCommit) commit_springs<F>(e, batch, p0, clock);
+#elif VIBRODEM_AVX2_GATHER
+    if constexpr (F::kCommit) commit_springs<F>(e, batch, p0, p1, clock);
 #endif
     scatter_contacts<F>(e, batch, m, hi, clock, worst_overlap > 0.0, fault);
   }
