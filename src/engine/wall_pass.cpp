@@ -11,6 +11,7 @@
 #else
 #define VIBRODEM_AVX512_WALLS 0
 #endif
+#include "vibrodem/engine/avx2_compress.hpp"
 
 namespace vibrodem {
 
@@ -310,6 +311,18 @@ void wall_forces(Engine& e, std::size_t lo, std::size_t hi, const BoxState& b, s
     const __mmask16 on = _mm_test_epi8_mask(f, mark);
     const __m512i slots = _mm512_add_epi32(_mm512_set1_epi32(static_cast<int>(i)), lane);
     _mm512_storeu_si512(near + marked, _mm512_maskz_compress_epi32(on, slots));
+    marked += static_cast<std::size_t>(__builtin_popcount(on));
+  }
+#elif VIBRODEM_AVX2_COMPRESS
+  // The same eight disks at a time with AVX2 (the compaction through avx2_compress.hpp).
+  const __m256i lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+  const __m128i mark = _mm_set1_epi8(static_cast<char>(kNearWall));
+  for (; i + 8 <= hi; i += 8) {
+    const __m128i f = _mm_loadl_epi64(reinterpret_cast<const __m128i*>(flags + i));
+    const __m128i off = _mm_cmpeq_epi8(_mm_and_si128(f, mark), _mm_setzero_si128());
+    const unsigned on = ~static_cast<unsigned>(_mm_movemask_epi8(off)) & 255u;
+    const __m256i slots = _mm256_add_epi32(_mm256_set1_epi32(static_cast<int>(i)), lane);
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(near + marked), avx2::compress_epi32(slots, on));
     marked += static_cast<std::size_t>(__builtin_popcount(on));
   }
 #endif
