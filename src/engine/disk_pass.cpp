@@ -5,6 +5,13 @@
 
 #include "vibrodem/engine/wall_pass.hpp"
 
+#if defined(__AVX2__) && defined(__FMA__) && !defined(__AVX512F__)
+#define VIBRODEM_AVX2_KICKS 1
+#include <immintrin.h>
+#else
+#define VIBRODEM_AVX2_KICKS 0
+#endif
+
 namespace vibrodem {
 
 namespace {
@@ -51,6 +58,77 @@ inline double drifted(double* __restrict xz, std::size_t i, double ux, double uz
   return dx * dx + dz * dz;
 }
 
+#if VIBRODEM_AVX2_KICKS
+// The predicted Verlet kicks and the drift (kick_drift's `predict` loop, with friction) of
+// disks i .. i + 4k < hi, four at a time with AVX2; returns the first disk left. The same
+// operations as the loop (a kick v + f/m h as fma(f/m, h, v), the drift x + u dt as
+// fma(u, dt, x), d^2 = fma(dx, dx, dz dz)), but the mirrors' records are written whole:
+// (vx, vz, omega, R) transposed from the columns, (x, z) as two records per vector, where the
+// compiler's loop stored each lane of each record on its own.
+template <class F>
+std::size_t predicted_kicks4(Engine& e, std::size_t i, std::size_t hi, double kick,
+                             double& worst) noexcept {
+  const UniformDisk u = e.uniform;
+  const double* __restrict rad = e.p.radius.data();
+  const double* __restrict inv_m = e.p.inv_mass.data();
+  const double* __restrict inv_i = e.p.inv_inertia.data();
+  const double* __restrict x0 = e.p.x0.data();
+  const double* __restrict z0 = e.p.z0.data();
+  const double* __restrict fx = e.p.fx.data();
+  const double* __restrict fz = e.p.fz.data();
+  const double* __restrict tq = e.p.torque.data();
+  double* __restrict col_vx = e.p.vx.data();
+  double* __restrict col_vz = e.p.vz.data();
+  double* __restrict col_w = e.p.omega.data();
+  double* __restrict xz = e.mirrors.xz.data();
+  double* __restrict vw = e.mirrors.vw.data();
+  const __m256d h = _mm256_set1_pd(kick), dt = _mm256_set1_pd(e.params.dt);
+  __m256d far = _mm256_set1_pd(worst);
+  for (; i + 4 <= hi; i += 4) {
+    const __m256d im = F::kUniform ? _mm256_set1_pd(u.inv_mass) : _mm256_loadu_pd(inv_m + i);
+    const __m256d ii = F::kUniform ? _mm256_set1_pd(u.inv_inertia) : _mm256_loadu_pd(inv_i + i);
+    const __m256d ax = _mm256_mul_pd(_mm256_loadu_pd(fx + i), im);
+    const __m256d az = _mm256_mul_pd(_mm256_loadu_pd(fz + i), im);
+    const __m256d aw = _mm256_mul_pd(_mm256_loadu_pd(tq + i), ii);
+    const __m256d ux = _mm256_fmadd_pd(ax, h, _mm256_fmadd_pd(ax, h, _mm256_loadu_pd(col_vx + i)));
+    const __m256d uz = _mm256_fmadd_pd(az, h, _mm256_fmadd_pd(az, h, _mm256_loadu_pd(col_vz + i)));
+    const __m256d w = _mm256_fmadd_pd(aw, h, _mm256_fmadd_pd(aw, h, _mm256_loadu_pd(col_w + i)));
+    _mm256_storeu_pd(col_vx + i, ux);
+    _mm256_storeu_pd(col_vz + i, uz);
+    _mm256_storeu_pd(col_w + i, w);
+    // The mirror's records: the predicted velocities and the radius.
+    const __m256d px = _mm256_fmadd_pd(ax, h, ux), pz = _mm256_fmadd_pd(az, h, uz);
+    const __m256d pw = _mm256_fmadd_pd(aw, h, w), r = _mm256_loadu_pd(rad + i);
+    const __m256d t0 = _mm256_unpacklo_pd(px, pz), t1 = _mm256_unpackhi_pd(px, pz);
+    const __m256d t2 = _mm256_unpacklo_pd(pw, r), t3 = _mm256_unpackhi_pd(pw, r);
+    _mm256_storeu_pd(vw + 4 * i, _mm256_permute2f128_pd(t0, t2, 0x20));
+    _mm256_storeu_pd(vw + 4 * i + 4, _mm256_permute2f128_pd(t1, t3, 0x20));
+    _mm256_storeu_pd(vw + 4 * i + 8, _mm256_permute2f128_pd(t0, t2, 0x31));
+    _mm256_storeu_pd(vw + 4 * i + 12, _mm256_permute2f128_pd(t1, t3, 0x31));
+    // The drift on the (x, z) records of disks 0 1 and 2 3.
+    const __m256d s0 = _mm256_unpacklo_pd(ux, uz), s1 = _mm256_unpackhi_pd(ux, uz);
+    const __m256d q01 =
+        _mm256_fmadd_pd(_mm256_permute2f128_pd(s0, s1, 0x20), dt, _mm256_loadu_pd(xz + 2 * i));
+    const __m256d q23 =
+        _mm256_fmadd_pd(_mm256_permute2f128_pd(s0, s1, 0x31), dt, _mm256_loadu_pd(xz + 2 * i + 4));
+    _mm256_storeu_pd(xz + 2 * i, q01);
+    _mm256_storeu_pd(xz + 2 * i + 4, q23);
+    // x and z of disks 0 2 1 3 (the lane order does not matter for the largest), against the
+    // list build's positions in the same order.
+    const __m256d dx = _mm256_sub_pd(_mm256_unpacklo_pd(q01, q23),
+                                     _mm256_permute4x64_pd(_mm256_loadu_pd(x0 + i), 0xD8));
+    const __m256d dz = _mm256_sub_pd(_mm256_unpackhi_pd(q01, q23),
+                                     _mm256_permute4x64_pd(_mm256_loadu_pd(z0 + i), 0xD8));
+    // d2 > far ? d2 : far, as the loop's reduction.
+    far = _mm256_max_pd(_mm256_fmadd_pd(dx, dx, _mm256_mul_pd(dz, dz)), far);
+  }
+  alignas(32) double lanes[4];
+  _mm256_store_pd(lanes, far);
+  for (const double d2 : lanes) worst = d2 > worst ? d2 : worst;
+  return i;
+}
+#endif
+
 // The kicks of policy I (Verlet: the closing half kick of this step and the opening one of
 // the next, as two additions, so batching does not change a bit), the drift, the largest
 // squared displacement since the list build and the wall marks for the next step.
@@ -80,8 +158,12 @@ void kick_drift(Engine& e, int b0, int b1, const BoxState& next_box, double& max
   for (int band = b0; band < b1; ++band) {
     const std::size_t lo = e.split.begin_of(band), hi = e.split.begin_of(band + 1);
     if (predict) {
+      std::size_t first = lo;
+#if VIBRODEM_AVX2_KICKS
+      if constexpr (F::kFriction) first = predicted_kicks4<F>(e, lo, hi, kick, worst);
+#endif
 #pragma omp simd reduction(max : worst)
-      for (std::size_t i = lo; i < hi; ++i) {
+      for (std::size_t i = first; i < hi; ++i) {
         const double im = F::kUniform ? u.inv_mass : inv_m[i];
         double ux = col_vx[i], uz = col_vz[i];
         for (int k = 0; k < I::kKicks; ++k) {
