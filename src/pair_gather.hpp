@@ -216,18 +216,20 @@ inline __m256d load2x2(const double* xz, std::int32_t i, std::int32_t j) {
                               _mm_loadu_pd(xz + 2 * j), 1);
 }
 
-// Four doubles from q, or (the band's last group, live < 8) only the lanes below `live`
-// counted from `first_lane` (the others 0).
+// Four doubles from q, lanes first_lane .. first_lane + 3 of a group of eight pairs, or (the
+// band's last group, live < 8) only those of them below `live` (the others 0; none when
+// first_lane >= live).
 inline __m256d load4_live(const double* q, std::size_t first_lane, std::size_t live) {
   if (live == 8) return _mm256_loadu_pd(q);
   const __m256i lanes = _mm256_setr_epi64x(0, 1, 2, 3);
-  const __m256i bound = _mm256_set1_epi64x(static_cast<long long>(live - first_lane));
+  const __m256i bound =
+      _mm256_set1_epi64x(static_cast<long long>(live) - static_cast<long long>(first_lane));
   return _mm256_maskload_pd(q, _mm256_cmpgt_epi64(bound, lanes));
 }
 inline __m128i load4_live(const std::uint32_t* q, std::size_t first_lane, std::size_t live) {
   if (live == 8) return _mm_loadu_si128(reinterpret_cast<const __m128i*>(q));
   const __m128i lanes = _mm_setr_epi32(0, 1, 2, 3);
-  const __m128i bound = _mm_set1_epi32(static_cast<int>(live - first_lane));
+  const __m128i bound = _mm_set1_epi32(static_cast<int>(live) - static_cast<int>(first_lane));
   return _mm_maskload_epi32(reinterpret_cast<const int*>(q), _mm_cmpgt_epi32(bound, lanes));
 }
 
