@@ -32,8 +32,8 @@ struct ContactBatch {
   // the compiler vectorise the contact law 64 (bytes) contacts at a time, spilling.
   std::vector<std::int64_t> event;
   std::vector<std::int32_t> event_list;  // the marked contacts, in order (stage 2)
-  // With AVX-512, from stage 1 for the springs' stores: the band's groups of eight pairs that
-  // hold a touching pair, in order, each as 256 g + the mask of its touching pairs (bit l:
+  // With AVX-512 or AVX2, from stage 1 for the springs' stores: the band's groups of eight pairs
+  // that hold a touching pair, in order, each as 256 g + the mask of its touching pairs (bit l:
   // pair 8 g + l), and how many there are.
   std::vector<std::int32_t> touch_group;
   std::size_t touch_groups = 0;

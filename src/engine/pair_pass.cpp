@@ -172,8 +172,8 @@ double evaluate_contacts(const Engine& e, ContactBatch& batch, std::size_t m_pad
 }
 
 // Stage 3: the results of contacts 0 .. m added to the disks in pair order (a disk beyond
-// slot hi gets its share through the pair's cross slot), the springs kept (with AVX-512 by
-// commit_springs instead, before the scatter).
+// slot hi gets its share through the pair's cross slot), the springs kept (with AVX-512 or
+// AVX2 by commit_springs instead, before the scatter).
 template <class F>
 void scatter_contacts(Engine& e, const ContactBatch& batch, std::size_t m, std::size_t hi,
                       SpringClock clock, bool overlap_fault, Fault& fault) noexcept {
