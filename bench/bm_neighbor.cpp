@@ -24,7 +24,7 @@ void BM_NeighborBuild(benchmark::State& state) {
   const StaticBed& bed = static_bed(n);
   Simulation sim(bed.scene, bed.disks, 1);  // storage order: sorted by cell
   const Particles& p = sim.particles();
-  const std::vector<double> x = p.x, z = p.z, radius = p.radius;
+  const Particles::Reals x = p.x, z = p.z, radius = p.radius;
   double r_max = 0.0;
   for (double r : radius) r_max = std::max(r_max, r);
   const Scene& s = bed.scene;

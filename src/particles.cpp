@@ -4,8 +4,9 @@
 namespace vibrodem {
 
 namespace {
-template <class T, class S>
-void apply(std::vector<T>& col, const std::vector<std::int32_t>& order, std::vector<S>& scratch) {
+template <class T, class A, class S>
+void apply(std::vector<T, A>& col, const std::vector<std::int32_t>& order,
+           std::vector<S>& scratch) {
   scratch.resize(col.size());
   for (std::size_t k = 0; k < order.size(); ++k) scratch[k] = col[static_cast<std::size_t>(order[k])];
   for (std::size_t k = 0; k < order.size(); ++k) col[k] = scratch[k];

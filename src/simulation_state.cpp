@@ -55,7 +55,7 @@ void check_fits(const EngineState& s, std::size_t n, double dt, bool gear) {
   const Particles& q = s.particles;
   if (q.size() != n)
     mismatch(std::to_string(q.size()) + " disks saved, " + std::to_string(n) + " here");
-  const std::vector<double>* columns[] = {
+  const Particles::Reals* columns[] = {
       &q.x,  &q.z,      &q.vx,         &q.vz,         &q.omega,      &q.fx,
       &q.fz, &q.torque, &q.radius,     &q.mass,       &q.inv_mass,   &q.inv_inertia,
       &q.x0, &q.z0,     &q.wall_xi[0], &q.wall_xi[1], &q.wall_xi[2], &q.wall_xi[3]};

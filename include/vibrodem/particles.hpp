@@ -5,6 +5,8 @@
 #include <cstdint>
 #include <vector>
 
+#include "vibrodem/aligned.hpp"
+
 namespace vibrodem {
 
 enum ParticleFlag : std::uint8_t {
@@ -21,17 +23,21 @@ inline double disk_mass(double density, double diameter) noexcept {
 
 // Columns are indexed by the current storage slot; the storage is re-sorted by
 // cell from time to time, and id[] carries each disk's original index.
+//
+// The columns of doubles start on a cache line (AlignedVector), so the kernels' 32- and 64-byte
+// loads of whole lanes never straddle two lines.
 struct Particles {
-  std::vector<double> x, z;    // position
-  std::vector<double> vx, vz;  // velocity
-  std::vector<double> omega;   // spin (counter-clockwise in the x-z plane)
-  std::vector<double> fx, fz;  // force
-  std::vector<double> torque;
-  std::vector<double> radius;
-  std::vector<double> mass, inv_mass, inv_inertia;
-  std::vector<double> x0, z0;      // positions at the last neighbour-list build
-  std::vector<double> wall_xi[4];  // tangential spring against each wall (left, right, bottom, lid)
-  std::vector<std::int32_t> id;    // original index
+  using Reals = AlignedVector<double>;
+  Reals x, z;    // position
+  Reals vx, vz;  // velocity
+  Reals omega;   // spin (counter-clockwise in the x-z plane)
+  Reals fx, fz;  // force
+  Reals torque;
+  Reals radius;
+  Reals mass, inv_mass, inv_inertia;
+  Reals x0, z0;                  // positions at the last neighbour-list build
+  Reals wall_xi[4];              // tangential spring against each wall (left, right, bottom, lid)
+  std::vector<std::int32_t> id;  // original index
   std::vector<std::uint8_t> flags;
 
   std::size_t size() const noexcept { return x.size(); }

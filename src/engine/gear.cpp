@@ -14,23 +14,27 @@ namespace {
 using Row = Eigen::Map<Eigen::RowVectorXd>;
 using ConstRow = Eigen::Map<const Eigen::RowVectorXd>;
 
-Row row_of(std::vector<double>& c) { return Row(c.data(), static_cast<Eigen::Index>(c.size())); }
-ConstRow row_of(const std::vector<double>& c) {
+template <class A>
+Row row_of(std::vector<double, A>& c) {
+  return Row(c.data(), static_cast<Eigen::Index>(c.size()));
+}
+template <class A>
+ConstRow row_of(const std::vector<double, A>& c) {
   return ConstRow(c.data(), static_cast<Eigen::Index>(c.size()));
 }
 
 // The accelerations and their first two time derivatives along the Taylor trajectory, from
 // central differences of the force at t -/+ eps (eps = dt), iterated twice.
 struct Derivatives {
-  std::vector<double> ax, az, al;  // x'', z'', omega'
-  std::vector<double> jx, jz, qx, qz, d1, d2;
+  Particles::Reals ax, az, al;  // x'', z'', omega'
+  Particles::Reals jx, jz, qx, qz, d1, d2;
 };
 
 Derivatives differentiate(Particles& p, bool spin, double t, double eps,
                           const Gear::Evaluate& evaluate) {
   const std::size_t n = p.size();
   Derivatives d;
-  const std::vector<double> x = p.x, z = p.z, vx = p.vx, vz = p.vz, om = p.omega;
+  const Particles::Reals x = p.x, z = p.z, vx = p.vx, vz = p.vz, om = p.omega;
   evaluate(t);
   for (auto* c : {&d.ax, &d.az, &d.al}) c->resize(n);
   for (std::size_t i = 0; i < n; ++i) {
@@ -39,7 +43,7 @@ Derivatives differentiate(Particles& p, bool spin, double t, double eps,
     d.al[i] = spin ? p.torque[i] * p.inv_inertia[i] : 0.0;
   }
   for (auto* c : {&d.jx, &d.jz, &d.qx, &d.qz, &d.d1, &d.d2}) c->assign(n, 0.0);
-  std::vector<double> fx[2], fz[2], tq[2];
+  Particles::Reals fx[2], fz[2], tq[2];
   const auto restore = [&] {
     p.x = x;
     p.z = z;
@@ -115,9 +119,9 @@ void Gear::start(Particles& p, bool spin, double time, double dt, const Evaluate
   for (Nordsieck* m : {&x_, &z_, &w_, &scratch_}) m->setZero(5, n);
   misfit_.setZero(n);
   const double scale[3] = {c2, c3, c4};
-  const std::vector<double>* of_x[3] = {&d.ax, &d.jx, &d.qx};
-  const std::vector<double>* of_z[3] = {&d.az, &d.jz, &d.qz};
-  const std::vector<double>* of_w[3] = {&d.al, &d.d1, &d.d2};
+  const Particles::Reals* of_x[3] = {&d.ax, &d.jx, &d.qx};
+  const Particles::Reals* of_z[3] = {&d.az, &d.jz, &d.qz};
+  const Particles::Reals* of_w[3] = {&d.al, &d.d1, &d.d2};
   for (int k = 0; k < 3; ++k) {
     x_.row(k + 2) = scale[k] * row_of(*of_x[k]);
     z_.row(k + 2) = scale[k] * row_of(*of_z[k]);
@@ -194,7 +198,7 @@ double Gear::predict(Particles& p, bool spin, int threads) {
 void Gear::correct(Particles& p, bool spin, int threads) {
   const double h2 = 0.5 * dt_ * dt_;
   by_blocks(p.size(), threads, [&](Eigen::Index lo, Eigen::Index len) {
-    const auto column = [&](const std::vector<double>& c) {
+    const auto column = [&](const Particles::Reals& c) {
       return ConstRow(c.data() + lo, len).array();
     };
     auto e = misfit_.middleCols(lo, len);

@@ -6,6 +6,11 @@
 
 #include <Eigen/Core>
 #include <algorithm>
+#include <chrono>
+#include <limits>
+#if defined(__x86_64__) || defined(__i386__)
+#include <x86intrin.h>
+#endif
 
 #include "vibrodem/engine/disk_pass.hpp"
 #include "vibrodem/engine/pair_pass.hpp"
@@ -46,6 +51,24 @@ void kick_columns(Particles& p, std::size_t lo, std::size_t hi, double dt) noexc
   }
 }
 
+// A cheap monotonic tick count for the band costs: the time-stamp counter where there is
+// one (a few ns to read), the steady clock elsewhere.
+inline std::uint64_t ticks() noexcept {
+#if defined(__x86_64__) || defined(__i386__)
+  return __rdtsc();
+#else
+  return static_cast<std::uint64_t>(std::chrono::steady_clock::now().time_since_epoch().count());
+#endif
+}
+
+// Every 4th step of a threaded batch is timed band by band: enough samples between two
+// list builds (some hundreds of steps), and the timer's cost stays below 0.1 %.
+constexpr std::int64_t kTimedStepMask = 3;
+// A new split is taken only if it cuts the slowest thread's time by more than this share.
+constexpr double kRebalanceGain = 0.03;
+// Steps between two revisions of the split when no list rebuild comes first (a power of 2).
+constexpr std::int64_t kRebalanceSteps = 2048;
+
 }  // namespace
 
 void StepRegion::configure(int threads) {
@@ -59,6 +82,15 @@ std::int64_t StepRegion::run(Engine& e, std::int64_t step0, std::int64_t steps, 
   for (auto& slot : slots_) slot = ThreadSlot{};
   for (auto& flag : pipeline_) flag.pairs_done.store(0, std::memory_order_relaxed);
   barrier_.reset(threads_);  // each thread's sense starts false
+  const auto bands = static_cast<std::size_t>(e.split.bands);
+  if (thread_begin_.size() != static_cast<std::size_t>(threads_) + 1 ||
+      band_cost_.size() != bands) {
+    thread_begin_ = e.split.thread_begin;
+    band_cost_.assign(bands, BandCost{});
+    timed_steps_ = 0;
+    split_cost_.assign((static_cast<std::size_t>(threads_) + 1) * (bands + 1), 0.0);
+    split_choice_.assign(split_cost_.size(), 0);
+  }
   std::int64_t done = 0;
   with_features(e.params.friction, true, e.uniform_kernel(), e.params.kicks, [&](auto f, auto i) {
     using F = decltype(f);
@@ -104,8 +136,8 @@ void StepRegion::run_thread(Engine& e, int tid, std::int64_t step0, std::int64_t
                             std::int64_t& done) noexcept {
   Thread th;
   th.tid = tid;
-  th.band_first = e.split.thread_begin[static_cast<std::size_t>(tid)];
-  th.band_last = e.split.thread_begin[static_cast<std::size_t>(tid) + 1];
+  th.band_first = thread_begin_[static_cast<std::size_t>(tid)];
+  th.band_last = thread_begin_[static_cast<std::size_t>(tid) + 1];
   th.clock = e.springs.clock;
   th.batch = &e.batches[static_cast<std::size_t>(tid)];
   th.slot = &slots_[static_cast<std::size_t>(tid)];
@@ -118,7 +150,7 @@ void StepRegion::run_thread(Engine& e, int tid, std::int64_t step0, std::int64_t
       e.mirrors.store(e.p, th.slot_begin(e), th.slot_end(e), !e.params.predict);
       return;
     }
-    rebuild_if_due(e, th, s);
+    rebuild_if_due(e, th, s, step0 + s);
     th.box = th.next_box;
     th.next_box = e.drive.at(static_cast<double>(step0 + s + 2) * e.params.dt);
     step_bands<F, I>(e, th, s, steps);
@@ -159,19 +191,98 @@ void StepRegion::open_batch(Engine& e, Thread& th, std::int64_t step0) noexcept 
 // Every thread reads all threads' largest displacement of the previous step (in the
 // buffer no thread writes during this one) and takes the same decision: if any disk moved
 // more than skin/2, thread 0 rebuilds between two more barriers.
-void StepRegion::rebuild_if_due(Engine& e, Thread& th, std::int64_t s) noexcept {
+void StepRegion::rebuild_if_due(Engine& e, Thread& th, std::int64_t s, std::int64_t step) noexcept {
   const int read = static_cast<int>((s + 1) & 1);
   double worst = 0.0;
   for (const auto& other : slots_) worst = std::max(worst, other.max_d2_by_parity[read]);
   // A NaN displacement compares false here; the disk pass catches it.
-  if (!(worst > 0.25 * e.params.skin * e.params.skin)) return;
+  const bool rebuild = worst > 0.25 * e.params.skin * e.params.skin;
+  // A bed at rest may go long without a rebuild: its split is revised every kRebalanceSteps.
+  const bool revise = threads_ > 1 && (step & (kRebalanceSteps - 1)) == 0;
+  if (!rebuild && !revise) return;
   barrier_.wait(th.sense);  // everyone has read the maxima before they change
   if (th.tid == 0) {
-    // the list is built (and re-sorted) from the columns
-    e.mirrors.store(e.p, 0, e.p.size(), !e.params.predict);
-    e.rebuild(e.resort_due(), th.clock);
+    if (rebuild) {
+      // the list is built (and re-sorted) from the columns
+      e.mirrors.store(e.p, 0, e.p.size(), !e.params.predict);
+      e.rebuild(e.resort_due(), th.clock);
+    }
+    if (threads_ > 1) rebalance();
   }
   barrier_.wait(th.sense);
+  th.band_first = thread_begin_[static_cast<std::size_t>(th.tid)];
+  th.band_last = thread_begin_[static_cast<std::size_t>(th.tid) + 1];
+}
+
+// The contiguous split of the bands into the threads' ranges whose slowest thread has the
+// least measured cost (a table over threads x bands), taken if it beats the current split
+// by kRebalanceGain; then the costs start again. The bands themselves, and so the sums,
+// stay as they are.
+void StepRegion::rebalance() noexcept {
+  const auto timed = timed_steps_;
+  timed_steps_ = 0;
+  if (cycle_splits_) {
+    // Each thread's first band from a fixed pseudo-random sequence, sorted.
+    const int bands = static_cast<int>(band_cost_.size());
+    for (int t = 1; t < threads_; ++t) {
+      cycle_state_ = cycle_state_ * 1664525u + 1013904223u;
+      thread_begin_[static_cast<std::size_t>(t)] =
+          static_cast<int>((cycle_state_ >> 8) % static_cast<std::uint32_t>(bands + 1));
+    }
+    std::sort(thread_begin_.begin() + 1, thread_begin_.end() - 1);
+    ++split_changes_;
+    for (auto& c : band_cost_) c.ticks = 0;
+    return;
+  }
+  const auto k = static_cast<int>(band_cost_.size());
+  const int t_count = threads_;
+  std::vector<double>& best = split_cost_;  // best[t (k + 1) + j]: bands 0 .. j on threads 0 .. t
+  std::vector<int>& cut = split_choice_;    // where thread t's bands start in that best split
+  const auto at = [k](int t, int j) { return static_cast<std::size_t>(t * (k + 1) + j); };
+  const auto cost = [&](int b) {
+    return static_cast<double>(band_cost_[static_cast<std::size_t>(b)].ticks);
+  };
+  if (timed >= 8) {
+    double current = 0.0;
+    for (int t = 0; t < t_count; ++t) {
+      double sum = 0.0;
+      for (int b = thread_begin_[static_cast<std::size_t>(t)];
+           b < thread_begin_[static_cast<std::size_t>(t) + 1]; ++b)
+        sum += cost(b);
+      current = std::max(current, sum);
+    }
+    for (int j = 0; j <= k; ++j) {
+      double sum = 0.0;
+      for (int b = 0; b < j; ++b) sum += cost(b);
+      best[at(0, j)] = sum;
+      cut[at(0, j)] = 0;
+    }
+    for (int t = 1; t < t_count; ++t)
+      for (int j = 0; j <= k; ++j) {
+        double sum = 0.0, lowest = std::numeric_limits<double>::infinity();
+        int where = j;
+        for (int i = j; i >= 0; --i) {  // thread t takes bands i .. j
+          if (i < j) sum += cost(i);
+          const double worst = std::max(best[at(t - 1, i)], sum);
+          if (worst < lowest) {
+            lowest = worst;
+            where = i;
+          }
+        }
+        best[at(t, j)] = lowest;
+        cut[at(t, j)] = where;
+      }
+    if (best[at(t_count - 1, k)] < (1.0 - kRebalanceGain) * current) {
+      int j = k;
+      for (int t = t_count - 1; t >= 0; --t) {
+        thread_begin_[static_cast<std::size_t>(t) + 1] = j;
+        j = cut[at(t, j)];
+      }
+      thread_begin_[0] = 0;
+      ++split_changes_;
+    }
+  }
+  for (auto& c : band_cost_) c.ticks = 0;
 }
 
 // The thread's bands in order, each band's pair pass followed at once by its disk pass
@@ -193,15 +304,34 @@ void StepRegion::step_bands(Engine& e, Thread& th, std::int64_t s, std::int64_t 
       disk_pass<F, I>(e, b, b + 1, th.box, th.next_box, near, th.slot->disk_fault, max_d2,
                       record_walls);
   };
-  for (int b = th.band_first; b < th.band_last; ++b) {
+  // On a timed step each band is charged the ticks of its two passes (not the waits).
+  const bool timed = threads_ > 1 && (s & kTimedStepMask) == 0;
+  if (timed && th.tid == 0) ++timed_steps_;
+  std::uint64_t tick = timed ? ticks() : 0;
+  const auto charge = [&](int b) {
+    if (!timed) return;
+    const std::uint64_t now = ticks();
+    band_cost_[static_cast<std::size_t>(b)].ticks += now - tick;
+    tick = now;
+  };
+  const auto pairs = [&](int b) {
     pair_pass<F>(e, b, b + 1, th.clock, *th.batch, th.slot->pair_fault);
+    charge(b);
+  };
+  const auto disks_timed = [&](int b) {
+    disks(b);
+    charge(b);
+  };
+  for (int b = th.band_first; b < th.band_last; ++b) {
+    pairs(b);
     if (b + 1 == th.band_last) pairs_done.store(seq, std::memory_order_release);
-    if (!wait_first || (adjacent && b != th.band_first)) disks(b);
+    if (!wait_first || (adjacent && b != th.band_first)) disks_timed(b);
   }
   if (wait_first) {
     wait_below(th, seq, adjacent);
+    if (timed) tick = ticks();
     for (int b = th.band_first; b < th.band_last; ++b)
-      if (!adjacent || b == th.band_first) disks(b);
+      if (!adjacent || b == th.band_first) disks_timed(b);
   }
   if (th.band_first == th.band_last) pairs_done.store(seq, std::memory_order_release);
   th.slot->max_d2_by_parity[static_cast<int>(s & 1)] = max_d2;

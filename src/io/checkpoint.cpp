@@ -439,8 +439,8 @@ void write_engine(const Writer& w, hid_t root, const EngineState& e) {
                               static_cast<std::int64_t>(e.pair_checksum), bits_of(e.dt)});
   {
     Hid particles = w.group(eg, "particles");
-    for_each_column(e.particles, [&](const char* name, const std::vector<double>& v) {
-      w.column(particles.get(), name, v);
+    for_each_column(e.particles, [&](const char* name, const Particles::Reals& v) {
+      w.column(particles.get(), name, std::vector<double>(v.begin(), v.end()));
     });
     w.column(particles.get(), "id", e.particles.id);
     w.column(particles.get(), "flags", e.particles.flags);
@@ -491,8 +491,9 @@ EngineState read_engine(const Reader& r, hid_t root) {
   if (e.parity != 0 && e.parity != 1) r.fail("attribute /engine/parity = " + std::to_string(e.parity));
   {
     Hid particles = r.group(eg, "particles", "/engine/particles");
-    for_each_column(e.particles, [&](const char* name, std::vector<double>& v) {
-      v = r.column<double>(particles.get(), name, "/engine/particles", disks);
+    for_each_column(e.particles, [&](const char* name, Particles::Reals& v) {
+      const auto column = r.column<double>(particles.get(), name, "/engine/particles", disks);
+      v.assign(column.begin(), column.end());
     });
     e.particles.id = r.column<std::int32_t>(particles.get(), "id", "/engine/particles", disks);
     e.particles.flags = r.column<std::uint8_t>(particles.get(), "flags", "/engine/particles", disks);

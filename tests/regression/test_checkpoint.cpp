@@ -80,24 +80,33 @@ void drive(Simulation& sim, ObserverSet& obs, std::int64_t until,
   }
 }
 
-template <class T>
-bool same_bits(const std::vector<T>& a, const std::vector<T>& b) {
+template <class T, class A>
+bool same_bits(const std::vector<T, A>& a, const std::vector<T, A>& b) {
   return a.size() == b.size() && (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0);
 }
 
 void expect_identical(const EngineState& a, const EngineState& b) {
   const Particles& p = a.particles;
   const Particles& q = b.particles;
-  const std::pair<const char*, std::pair<const std::vector<double>*, const std::vector<double>*>> cols[] = {
-      {"x", {&p.x, &q.x}},           {"z", {&p.z, &q.z}},
-      {"vx", {&p.vx, &q.vx}},        {"vz", {&p.vz, &q.vz}},
-      {"omega", {&p.omega, &q.omega}}, {"fx", {&p.fx, &q.fx}},
-      {"fz", {&p.fz, &q.fz}},        {"torque", {&p.torque, &q.torque}},
-      {"radius", {&p.radius, &q.radius}}, {"mass", {&p.mass, &q.mass}},
-      {"inv_mass", {&p.inv_mass, &q.inv_mass}}, {"inv_inertia", {&p.inv_inertia, &q.inv_inertia}},
-      {"x0", {&p.x0, &q.x0}},        {"z0", {&p.z0, &q.z0}},
-      {"wall_xi_0", {&p.wall_xi[0], &q.wall_xi[0]}}, {"wall_xi_1", {&p.wall_xi[1], &q.wall_xi[1]}},
-      {"wall_xi_2", {&p.wall_xi[2], &q.wall_xi[2]}}, {"wall_xi_3", {&p.wall_xi[3], &q.wall_xi[3]}}};
+  const std::pair<const char*, std::pair<const Particles::Reals*, const Particles::Reals*>> cols[] =
+      {{"x", {&p.x, &q.x}},
+       {"z", {&p.z, &q.z}},
+       {"vx", {&p.vx, &q.vx}},
+       {"vz", {&p.vz, &q.vz}},
+       {"omega", {&p.omega, &q.omega}},
+       {"fx", {&p.fx, &q.fx}},
+       {"fz", {&p.fz, &q.fz}},
+       {"torque", {&p.torque, &q.torque}},
+       {"radius", {&p.radius, &q.radius}},
+       {"mass", {&p.mass, &q.mass}},
+       {"inv_mass", {&p.inv_mass, &q.inv_mass}},
+       {"inv_inertia", {&p.inv_inertia, &q.inv_inertia}},
+       {"x0", {&p.x0, &q.x0}},
+       {"z0", {&p.z0, &q.z0}},
+       {"wall_xi_0", {&p.wall_xi[0], &q.wall_xi[0]}},
+       {"wall_xi_1", {&p.wall_xi[1], &q.wall_xi[1]}},
+       {"wall_xi_2", {&p.wall_xi[2], &q.wall_xi[2]}},
+       {"wall_xi_3", {&p.wall_xi[3], &q.wall_xi[3]}}};
   for (const auto& [name, c] : cols) EXPECT_TRUE(same_bits(*c.first, *c.second)) << "column " << name;
   EXPECT_TRUE(same_bits(p.id, q.id));
   EXPECT_TRUE(same_bits(p.flags, q.flags));

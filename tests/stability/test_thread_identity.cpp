@@ -18,9 +18,12 @@ namespace {
 // Runs the scene from the given disks with 1 and with `threads` threads for `steps` steps and
 // compares x, z, vx, vz and omega by memcmp (tolerance: none), plus the step count,
 // the number of list rebuilds, the contacts and the energies.
+// With cycle, the threads' split of the bands changes at every list rebuild
+// (Simulation::cycle_thread_splits); otherwise it moves as the measured band costs say.
 void expect_thread_identity(const Scene& s, const std::vector<DiskSpec>& disks, std::int64_t steps,
-                            int threads = 2) {
+                            int threads = 2, bool cycle = false) {
   Simulation one(s, disks, 1), two(s, disks, threads);
+  two.cycle_thread_splits(cycle);
   ASSERT_EQ(one.threads(), 1);
   ASSERT_EQ(two.threads(), threads);
   // With one band the threads would have nothing to split.
@@ -41,11 +44,16 @@ void expect_thread_identity(const Scene& s, const std::vector<DiskSpec>& disks, 
   EXPECT_EQ(std::memcmp(&k1, &k2, sizeof k1), 0);
   EXPECT_EQ(std::memcmp(&p1, &p2, sizeof p1), 0);
   EXPECT_EQ(one.particles().id, two.particles().id) << "different storage order";
+  if (cycle) {
+    EXPECT_GE(two.split_changes(), std::max<std::int64_t>(1, two.rebuilds()))
+        << "a rebuild kept the split";
+  }
   std::printf(
-      "  %zu disks, %d bands, 1 vs %d threads, %lld steps, %lld rebuilds, %zu contacts, K = %.6e: "
-      "identical\n",
+      "  %zu disks, %d bands, 1 vs %d threads, %lld steps, %lld rebuilds, %zu contacts, K = %.6e, "
+      "%lld changes of the threads' split: identical\n",
       disks.size(), one.bands(), threads, static_cast<long long>(one.step_count()),
-      static_cast<long long>(one.rebuilds()), one.contact_count(), k1);
+      static_cast<long long>(one.rebuilds()), one.contact_count(), k1,
+      static_cast<long long>(two.split_changes()));
 }
 
 // A driven scene. With ramp_periods > 0 the amplitude grows from 0, so the bed stays
@@ -118,6 +126,18 @@ TEST(ThreadIdentity, JoltedCrystal800TwoAndThreeThreads) {
   const auto disks = make_initial_disks(s, 1);
   expect_thread_identity(s, disks, 6000, 2);
   expect_thread_identity(s, disks, 6000, 3);
+}
+
+// The threads' share of the bands moves at list rebuilds (to balance the measured band
+// costs); whatever the split, threads with no band included, the bits are one thread's.
+// 1600 disks (eight bands), jolted: the split cycles through a fixed sequence at every
+// rebuild with 2 and 3 threads, then moves as the costs say with 2.
+TEST(ThreadIdentity, JoltedCrystal1600AnyThreadSplit) {
+  const Scene s = driven(1600, InitKind::kCrystalA, 2.0, 0.0);
+  const auto disks = make_initial_disks(s, 1);
+  expect_thread_identity(s, disks, 8000, 2, true);
+  expect_thread_identity(s, disks, 8000, 3, true);
+  expect_thread_identity(s, disks, 8000, 2, false);
 }
 
 // A box 400 wide holds 800 disks in two rows: slots run along a row, so the disk above a

@@ -23,6 +23,10 @@ class StepRegion {
   // lowest disk id, if any; e.springs.clock is advanced by the steps done.
   std::int64_t run(Engine& e, std::int64_t step0, std::int64_t steps, Fault& fault);
   std::size_t bytes() const noexcept;
+  // Changes of the threads' split since configure (see thread_begin_).
+  std::int64_t split_changes() const noexcept { return split_changes_; }
+  // Tests: each rebalance takes the next split of a fixed sequence instead of the best one.
+  void cycle_splits(bool on) noexcept { cycle_splits_ = on; }
 
  private:
   struct alignas(64) ThreadSlot {
@@ -34,6 +38,11 @@ class StepRegion {
   // The step count (within the batch) whose pair pass this thread has finished.
   struct alignas(64) PipelineFlag {
     std::atomic<std::int64_t> pairs_done{0};
+  };
+  // Timer ticks that band b's pair and disk passes took on the timed steps since the last
+  // rebalance; written only by the thread that runs the band.
+  struct alignas(64) BandCost {
+    std::uint64_t ticks = 0;
   };
   // What one thread carries through the batch.
   struct Thread;
@@ -47,7 +56,8 @@ class StepRegion {
   void step_bands(Engine& e, Thread& th, std::int64_t s, std::int64_t steps) noexcept;
   template <class F, class I>
   void close_batch(Engine& e, const Thread& th) noexcept;
-  void rebuild_if_due(Engine& e, Thread& th, std::int64_t s) noexcept;
+  void rebuild_if_due(Engine& e, Thread& th, std::int64_t s, std::int64_t step) noexcept;
+  void rebalance() noexcept;
   bool any_fault() const noexcept;
   void wait_below(const Thread& th, std::int64_t seq, bool adjacent) const noexcept;
 
@@ -55,6 +65,17 @@ class StepRegion {
   std::vector<ThreadSlot> slots_;
   std::vector<PipelineFlag> pipeline_;
   SpinBarrier barrier_;
+  // The threads' bands: thread t runs bands thread_begin_[t] .. [t + 1]. They start as
+  // BandSplit's equal split and move, at list rebuilds, to the split that the measured band
+  // costs balance best (rebalance). Which thread runs a band never changes the bits.
+  std::vector<int> thread_begin_;
+  std::vector<BandCost> band_cost_;
+  std::int64_t timed_steps_ = 0;    // steps timed since the last rebalance (thread 0's count)
+  std::vector<double> split_cost_;  // rebalance's table, (threads + 1) x (bands + 1)
+  std::vector<int> split_choice_;
+  std::int64_t split_changes_ = 0;
+  bool cycle_splits_ = false;
+  std::uint32_t cycle_state_ = 1;
 };
 
 }  // namespace vibrodem
