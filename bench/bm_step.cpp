@@ -103,12 +103,15 @@ void BM_PhaseProfile(benchmark::State& state) {
   }
 }
 
-void BM_StepPeriod(benchmark::State& state) {
+// One whole period of one simulation, in kPhases slices (the windows of BM_StepPhases are too
+// short for the threads' split to move: see BM_ThreadSplit).
+void step_period(benchmark::State& state, bool balanced, double gamma = 2.0) {
   const int n = static_cast<int>(state.range(0));
   const int threads = static_cast<int>(state.range(1));
-  const DrivenBed& bed = driven_bed(n, static_cast<Init>(state.range(2)));
+  const DrivenBed& bed = driven_bed(n, static_cast<Init>(state.range(2)), gamma);
   const PhaseState& p = bed.phases.front();
   Simulation sim(scene_at_phase(bed.scene, p.phi), p.disks, threads);
+  sim.balance_threads(balanced);
   const double spp = bed.derived.steps_per_period;
   StepTally t;
   t.n = n;
@@ -131,6 +134,16 @@ void BM_StepPeriod(benchmark::State& state) {
   t.steps = static_cast<double>(sim.step_count());
   t.rebuilds = static_cast<double>(sim.rebuilds() - r0);
   set_step_counters(state, t);
+  state.counters["split_changes"] = static_cast<double>(sim.split_changes());
+}
+
+void BM_StepPeriod(benchmark::State& state) { step_period(state, true); }
+
+// The threads' split of the bands following the measured band costs (balanced:1, the default)
+// against the equal split (0), over one whole period; run with repetitions and
+// --benchmark_enable_random_interleaving=true so that the two alternate (docs/performance.md).
+void BM_ThreadSplit(benchmark::State& state) {
+  step_period(state, state.range(4) != 0, static_cast<double>(state.range(3)) / 10.0);
 }
 
 void step_args(benchmark::internal::Benchmark* b) {
@@ -185,6 +198,14 @@ BENCHMARK(BM_StepPeriod)
     ->Args({1600, 1, 1})
     ->Iterations(kPhases)
     ->Repetitions(1)
+    ->UseRealTime()
+    ->MeasureProcessCPUTime()
+    ->Unit(benchmark::kMillisecond);
+
+BENCHMARK(BM_ThreadSplit)
+    ->ArgNames({"N", "threads", "init", "gamma10", "balanced"})
+    ->ArgsProduct({{1600}, {2}, {0}, {20, 35}, {0, 1}})
+    ->Iterations(kPhases)
     ->UseRealTime()
     ->MeasureProcessCPUTime()
     ->Unit(benchmark::kMillisecond);

@@ -51,6 +51,8 @@ class Simulation {
   // Tests: at every list rebuild the threads take a different split of the bands (some
   // threads none), whatever the costs, so that identity across splits is exercised.
   void cycle_thread_splits(bool on) noexcept { region_.cycle_splits(on); }
+  // Benchmarks: balance_threads(false) keeps the equal split of the bands.
+  void balance_threads(bool on) noexcept { region_.balance(on); }
   bool friction() const noexcept { return engine_.params.friction; }
   // Whether the time steps run the kernels specialised for disks of one size and mass
   // (chosen at the start when every disk is alike; the results are the same bits as the

@@ -198,7 +198,8 @@ void StepRegion::rebuild_if_due(Engine& e, Thread& th, std::int64_t s, std::int6
   // A NaN displacement compares false here; the disk pass catches it.
   const bool rebuild = worst > 0.25 * e.params.skin * e.params.skin;
   // A bed at rest may go long without a rebuild: its split is revised every kRebalanceSteps.
-  const bool revise = threads_ > 1 && (step & (kRebalanceSteps - 1)) == 0;
+  const bool balance = threads_ > 1 && (balance_ || cycle_splits_);
+  const bool revise = balance && (step & (kRebalanceSteps - 1)) == 0;
   if (!rebuild && !revise) return;
   barrier_.wait(th.sense);  // everyone has read the maxima before they change
   if (th.tid == 0) {
@@ -207,7 +208,7 @@ void StepRegion::rebuild_if_due(Engine& e, Thread& th, std::int64_t s, std::int6
       e.mirrors.store(e.p, 0, e.p.size(), !e.params.predict);
       e.rebuild(e.resort_due(), th.clock);
     }
-    if (threads_ > 1) rebalance();
+    if (balance) rebalance();
   }
   barrier_.wait(th.sense);
   th.band_first = thread_begin_[static_cast<std::size_t>(th.tid)];

@@ -27,6 +27,8 @@ class StepRegion {
   std::int64_t split_changes() const noexcept { return split_changes_; }
   // Tests: each rebalance takes the next split of a fixed sequence instead of the best one.
   void cycle_splits(bool on) noexcept { cycle_splits_ = on; }
+  // Whether the split follows the band costs (default) or stays BandSplit's equal one.
+  void balance(bool on) noexcept { balance_ = on; }
 
  private:
   struct alignas(64) ThreadSlot {
@@ -75,6 +77,7 @@ class StepRegion {
   std::vector<int> split_choice_;
   std::int64_t split_changes_ = 0;
   bool cycle_splits_ = false;
+  bool balance_ = true;
   std::uint32_t cycle_state_ = 1;
 };
 
