@@ -378,6 +378,24 @@ def report(context, rows, machine_text):
         w("\nThe windows are short (552 steps) and start from a fresh list, so their "
           "steps-between-rebuilds is not meaningful; the whole period gives it.\n")
 
+    # The threads' split of the bands: by measured band cost against equal.
+    splits = [r for r in rows.values() if r.family == "BM_ThreadSplit" and r.params.get("balanced") == 1
+              and not getattr(r, "error", None)]
+    if splits:
+        w("## The threads' split of the bands (BM_ThreadSplit): by band cost against equal\n")
+        w("| N | threads | init | Gamma | equal split | by band cost | ratio | split changes | reps |")
+        w("|---|---|---|---|---|---|---|---|---|")
+        for r in sorted(splits, key=lambda r: (r.params.get("init"), r.params.get("gamma10"))):
+            p = r.params
+            eq = find(rows, "BM_ThreadSplit", N=p["N"], threads=p["threads"], init=p["init"],
+                      gamma10=p["gamma10"], balanced=0)
+            a = eq.stat("ns_per_particle_step") if eq else None
+            b = r.stat("ns_per_particle_step")
+            w(f"| {p['N']} | {p['threads']} | {INIT[p['init']]} | {p['gamma10'] / 10:g} | {fmt(a)} | "
+              f"{fmt(b)} | {fmt(ratio(b, a))} | {fmt(r.stat('split_changes'))} | {r.repetitions()} |")
+        w("\nOne whole period each, ns per particle-step (medians); ratio < 1: the split by "
+          "measured band cost is faster. Which thread runs a band changes no bit.\n")
+
     # Phase profile.
     profiles = [r for r in rows.values() if r.family == "BM_PhaseProfile" and not getattr(r, "error", None)]
     if profiles:

@@ -11,7 +11,9 @@
 # thread, interleaved, N = 200, 400, 1600; about a minute) and the report gains its rows.
 # About 2-2.5 minutes on 2 vCPUs once the cache is filled (102-145 s in the runs of
 # docs/performance.md; the LAMMPS rows add about a minute); the first run adds the warm-up
-# (1.5 periods per N and initial state) and the random pours: about 6 minutes more.
+# (1.5 periods per N and initial state) and the random pours: about 6 minutes more. The
+# BM_ThreadSplit rows (session 13) add one whole period per row and repetition, 3.2-4.7 s each
+# at run K's medians: about 80 s with 5 repetitions.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 out=${1:-$root/build/bench-results/$(date +%Y%m%d-%H%M%S)}
