@@ -45,11 +45,12 @@ class Simulation {
   // Whether every pair crossing a band edge ends in the next band (else each disk pass
   // waits for the pair passes of all lower threads).
   bool bands_adjacent() const noexcept { return engine_.split.adjacent; }
-  // How often the threads' share of the bands has moved (at list rebuilds, to balance the
-  // measured band costs; it never changes a bit of the results).
+  // How often the threads' share of the bands has moved (at list rebuilds and every 2048
+  // steps, to balance the measured band costs; it never changes a bit of the results).
   std::int64_t split_changes() const noexcept { return region_.split_changes(); }
-  // Tests: at every list rebuild the threads take a different split of the bands (some
-  // threads none), whatever the costs, so that identity across splits is exercised.
+  // Tests: at every list rebuild and every 2048 steps the threads take a different split of
+  // the bands (some threads none), whatever the costs, so that identity across splits is
+  // exercised.
   void cycle_thread_splits(bool on) noexcept { region_.cycle_splits(on); }
   // Benchmarks: balance_threads(false) keeps the equal split of the bands.
   void balance_threads(bool on) noexcept { region_.balance(on); }

@@ -62,7 +62,7 @@ inline std::uint64_t ticks() noexcept {
 }
 
 // Every 4th step of a threaded batch is timed band by band: enough samples between two
-// list builds (some hundreds of steps), and the timer's cost stays below 0.1 %.
+// revisions (some hundreds of steps), for about ten counter reads per thread on a timed step.
 constexpr std::int64_t kTimedStepMask = 3;
 // A new split is taken only if it cuts the slowest thread's time by more than this share.
 constexpr double kRebalanceGain = 0.03;

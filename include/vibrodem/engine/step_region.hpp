@@ -25,7 +25,7 @@ class StepRegion {
   std::size_t bytes() const noexcept;
   // Changes of the threads' split since configure (see thread_begin_).
   std::int64_t split_changes() const noexcept { return split_changes_; }
-  // Tests: each rebalance takes the next split of a fixed sequence instead of the best one.
+  // Tests: each revision takes the next split of a fixed sequence instead of the best one.
   void cycle_splits(bool on) noexcept { cycle_splits_ = on; }
   // Whether the split follows the band costs (default) or stays BandSplit's equal one.
   void balance(bool on) noexcept { balance_ = on; }
@@ -68,8 +68,9 @@ class StepRegion {
   std::vector<PipelineFlag> pipeline_;
   SpinBarrier barrier_;
   // The threads' bands: thread t runs bands thread_begin_[t] .. [t + 1]. They start as
-  // BandSplit's equal split and move, at list rebuilds, to the split that the measured band
-  // costs balance best (rebalance). Which thread runs a band never changes the bits.
+  // BandSplit's equal split and move, at list rebuilds and every 2048 steps, to the
+  // split that the measured band costs balance best (rebalance). Which thread runs a band
+  // never changes the bits.
   std::vector<int> thread_begin_;
   std::vector<BandCost> band_cost_;
   std::int64_t timed_steps_ = 0;    // steps timed since the last rebalance (thread 0's count)
