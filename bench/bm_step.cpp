@@ -12,6 +12,7 @@
 // velocities and spins only); they rebuild within a contact time.
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <string>
@@ -135,6 +136,11 @@ void step_period(benchmark::State& state, bool balanced, double gamma = 2.0) {
   t.rebuilds = static_cast<double>(sim.rebuilds() - r0);
   set_step_counters(state, t);
   state.counters["split_changes"] = static_cast<double>(sim.split_changes());
+  const ThreadChoice& choice = sim.thread_choice();
+  state.counters["one_thread_share"] = static_cast<double>(choice.steps_on_one()) /
+                                       static_cast<double>(std::max<std::int64_t>(
+                                           1, choice.steps_on_one() + choice.steps_on_team()));
+  state.counters["thread_switches"] = static_cast<double>(choice.switches());
 }
 
 void BM_StepPeriod(benchmark::State& state) { step_period(state, true); }
@@ -144,6 +150,13 @@ void BM_StepPeriod(benchmark::State& state) { step_period(state, true); }
 // --benchmark_enable_random_interleaving=true so that the two alternate (docs/performance.md).
 void BM_ThreadSplit(benchmark::State& state) {
   step_period(state, state.range(4) != 0, static_cast<double>(state.range(3)) / 10.0);
+}
+
+// The automatic thread count (threads:0: chunks on one thread or two, whichever the run
+// measures faster) against one and two threads fixed, over one whole period of the bouncing
+// bed and of the bed at rest; run with repetitions and random interleaving.
+void BM_AutoThreads(benchmark::State& state) {
+  step_period(state, true, static_cast<double>(state.range(3)) / 10.0);
 }
 
 void step_args(benchmark::internal::Benchmark* b) {
@@ -209,5 +222,14 @@ BENCHMARK(BM_ThreadSplit)
     ->UseRealTime()
     ->MeasureProcessCPUTime()
     ->Unit(benchmark::kMillisecond);
+
+BENCHMARK(BM_AutoThreads)
+    ->ArgNames({"N", "threads", "init", "gamma10"})
+    ->ArgsProduct({{400, 800, 1600}, {1, 2, 0}, {0}, {0, 20}})
+    ->Iterations(kPhases)
+    ->UseRealTime()
+    ->MeasureProcessCPUTime()
+    ->Unit(benchmark::kMillisecond)
+    ->Apply(add_min_max);
 
 }  // namespace vibrodem::bench

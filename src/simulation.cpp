@@ -5,6 +5,7 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 
 #include "vibrodem/contact_history.hpp"
@@ -15,14 +16,19 @@ namespace vibrodem {
 
 namespace {
 
-int choose_threads(std::size_t n, int requested) {
-  if (requested > 0) return requested;
-  // Below 1600 disks a second thread lost in some runs (at 1200: 0.90x on a random
-  // bed, docs/performance.md): the two vCPUs share a core's throughput, and the free
-  // flight gains nothing from a second thread here. Threads beyond the bands would have
-  // nothing to do.
-  const int cores = std::max(1, omp_get_num_procs());
-  return n >= 1600 ? std::min(cores, BandSplit::band_count(n)) : 1;
+// The team of an automatic run: as many threads as cores, and no more than bands.
+int team_size(std::size_t n) {
+  return std::max(1, std::min(omp_get_num_procs(), BandSplit::band_count(n)));
+}
+
+// The count the automatic choice starts from (and keeps with the Gear integrator, which
+// does not measure): on the machines of docs/performance.md a second thread lost below
+// 1600 disks in some runs (at 1200: 0.90x on a random bed) and paid from 800 in others,
+// so the steps themselves decide (ThreadChoice).
+int first_guess(std::size_t n) { return n >= 1600 ? team_size(n) : 1; }
+
+double seconds_now() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 
 }  // namespace
@@ -30,14 +36,22 @@ int choose_threads(std::size_t n, int requested) {
 Simulation::Simulation(const Scene& scene, const std::vector<DiskSpec>& disks, int threads,
                        double start_time)
     : scene_(scene), derived_(derive(scene_)) {
-  const int t = choose_threads(disks.size(), threads);
-  region_.configure(t);
   gear_ = scene_.time.integrator == IntegratorKind::kGear4;
-  engine_.init(scene_, derived_, disks, t, start_time);
+  const std::size_t n = disks.size();
+  const bool automatic = threads <= 0;
+  int team = threads > 0 ? threads : threads < 0 ? -threads : team_size(n);
+  if (automatic && gear_) team = first_guess(n);
+  region_.configure(team);
+  solo_.configure(1);
+  const bool adaptive = automatic && !gear_;
+  const double period = scene_.drive.gamma > 0.0 ? derived_.steps_per_period : 0.0;
+  choice_.configure(team, ThreadChoice::chunk_steps_for(n, period), adaptive,
+                    adaptive ? std::min(team, first_guess(n)) : team);
+  engine_.init(scene_, derived_, disks, team, start_time);
   if (gear_) gear_state_.configure(engine_.params.dt);
 }
 
-int Simulation::automatic_threads(std::size_t disks) { return choose_threads(disks, 0); }
+int Simulation::automatic_threads(std::size_t disks) { return first_guess(disks); }
 
 void Simulation::rebuild(bool resort) { engine_.rebuild(resort, engine_.springs.clock); }
 
@@ -55,7 +69,22 @@ void Simulation::advance(std::int64_t steps) {
     return;
   }
   Fault fault;
-  step_ += region_.run(engine_, step_, steps, fault);
+  if (!choice_.adaptive()) {
+    const std::int64_t done = region_.run(engine_, step_, steps, fault);
+    choice_.record(done, 0.0);
+    step_ += done;
+  } else {
+    // In chunks, each on the count ThreadChoice names, timed.
+    while (steps > 0 && !fault.any()) {
+      const std::int64_t n = std::min(steps, choice_.chunk_left());
+      StepRegion& region = choice_.next() == 1 ? solo_ : region_;
+      const double t0 = seconds_now();
+      const std::int64_t done = region.run(engine_, step_, n, fault);
+      choice_.record(done, seconds_now() - t0);
+      step_ += done;
+      steps -= done;
+    }
+  }
   time_ = static_cast<double>(step_) * dt();
   if (fault.any()) throw_fault(fault, step_, time_, engine_.params.max_overlap);
 }
@@ -214,6 +243,8 @@ double Simulation::potential_energy() const {
   return e;
 }
 
-std::size_t Simulation::bytes() const noexcept { return engine_.bytes() + region_.bytes(); }
+std::size_t Simulation::bytes() const noexcept {
+  return engine_.bytes() + region_.bytes() + solo_.bytes();
+}
 
 }  // namespace vibrodem

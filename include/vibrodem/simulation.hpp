@@ -10,6 +10,7 @@
 #include "vibrodem/engine/fault.hpp"
 #include "vibrodem/engine/gear.hpp"
 #include "vibrodem/engine/step_region.hpp"
+#include "vibrodem/engine/thread_choice.hpp"
 #include "vibrodem/neighbor_list.hpp"
 #include "vibrodem/particles.hpp"
 #include "vibrodem/scene.hpp"
@@ -21,16 +22,20 @@ namespace vibrodem {
 class Simulation {
  public:
   // Starts from these disks (make_initial_disks builds the scene's initial state; a random
-  // pour is settled there, not here). threads <= 0 chooses the thread count from the number
-  // of disks. start_time: the time of the disks' state (a checkpoint's, before load_state):
-  // the forces and checks at construction see the box of that time.
+  // pour is settled there, not here). threads > 0: that many threads. threads = 0: the
+  // automatic count, which runs chunks of steps on one thread or on a team of min(cores,
+  // bands) threads and keeps whichever it measures faster (engine/thread_choice.hpp; the
+  // Gear integrator keeps automatic_threads). threads = -T: the same with a team of T
+  // (tests, benchmarks). start_time: the time of the disks' state (a checkpoint's, before
+  // load_state): the forces and checks at construction see the box of that time.
   Simulation(const Scene& scene, const std::vector<DiskSpec>& disks, int threads = 0,
              double start_time = 0.0);
 
   void step();
   void advance(std::int64_t steps);
 
-  // The thread count the engine takes for a bed of this many disks when none is asked for.
+  // The thread count an automatic run starts from for a bed of this many disks (and keeps
+  // with the Gear integrator).
   static int automatic_threads(std::size_t disks);
 
   std::int64_t step_count() const noexcept { return step_; }
@@ -39,7 +44,17 @@ class Simulation {
   BoxState box() const noexcept { return engine_.drive.at(time_); }
   const Scene& scene() const noexcept { return scene_; }
   const Derived& derived() const noexcept { return derived_; }
+  // The threads the engine is built for (an automatic run's team).
   int threads() const noexcept { return region_.threads(); }
+  // The automatic count's record: whether it measures, the count it holds now, the steps
+  // run on one thread and on the team, its switches and probes.
+  const ThreadChoice& thread_choice() const noexcept { return choice_; }
+  // Tests: an automatic run alternates one thread and the team every `chunk_steps` steps,
+  // whatever the times.
+  void alternate_thread_counts(std::int64_t chunk_steps) noexcept {
+    choice_.alternate(true);
+    choice_.set_chunk_steps(chunk_steps);
+  }
   // Bands of the force split (fixed by the number of disks; BandSplit::band_count).
   int bands() const noexcept { return engine_.split.bands; }
   // Whether every pair crossing a band edge ends in the next band (else each disk pass
@@ -110,7 +125,9 @@ class Simulation {
   Scene scene_;
   Derived derived_;
   Engine engine_;
-  StepRegion region_;
+  StepRegion region_;  // the team's region (all steps unless the count is automatic)
+  StepRegion solo_;    // one thread: the automatic count's chunks on one thread
+  ThreadChoice choice_;
   bool gear_ = false;
   Gear gear_state_;
   std::int64_t step_ = 0;

@@ -61,7 +61,9 @@ int main(int argc, char** argv) {
   CLI::App* run = app.add_subcommand("run", "Run a scene");
   run->add_option("scene", scene_path, "Scene file (TOML)")->required();  // load_scene says why a file cannot be read
   run->add_option("--set", sets, "Override a scene key: KEY=VALUE (dotted TOML key)")->allow_extra_args(false);
-  run->add_option("--threads", options.threads, "OpenMP threads (default: chosen from the number of disks)")
+  run->add_option("--threads", options.threads,
+                  "OpenMP threads (default: automatic, one thread or min(cores, bands), whichever "
+                  "the run measures faster)")
       ->check(CLI::Range(1, 256));
   run->add_option("--output", options.output, "H5MD trajectory file (default: the scene's output.file)");
   run->add_option("--summary", options.summary, "Write a JSON summary of the run here");

@@ -23,6 +23,13 @@ int report_run(const RunResult& r, const RunOptions& options) {
                  r.simulated_time, r.threads,
                  r.threads == 1 ? "" : "s", r.wall_seconds,
                  r.particle_steps_per_second > 0 ? 1e9 / r.particle_steps_per_second : 0.0);
+    if (r.automatic_threads && r.segment_steps > 0)
+      std::fprintf(
+          stderr,
+          "vibrodem: thread count automatic: %.0f %% of the steps on 1 thread, the rest on %d "
+          "(%lld switch%s)\n",
+          100.0 * static_cast<double>(r.steps_on_one_thread) / static_cast<double>(r.segment_steps),
+          r.threads, static_cast<long long>(r.thread_switches), r.thread_switches == 1 ? "" : "es");
     if (!r.output.empty())
       std::fprintf(stderr, "vibrodem: %lld frames %s %s\n", static_cast<long long>(r.frames),
                    r.appended ? "in (continued)" : "written to", r.output.c_str());

@@ -315,6 +315,9 @@ void RunLoop::fill_result() {
   result_.total_wall_seconds = wall_before_ + result_.wall_seconds;
   result_.simulated_time = sim.time();
   result_.threads = sim.threads();
+  result_.automatic_threads = sim.thread_choice().adaptive();
+  result_.steps_on_one_thread = sim.thread_choice().steps_on_one();
+  result_.thread_switches = sim.thread_choice().switches();
   result_.particles = sim.particles().size();
   result_.particle_steps_per_second =
       particle_rate(result_.segment_steps, result_.particles, result_.wall_seconds);
@@ -335,6 +338,9 @@ nlohmann::ordered_json RunLoop::summary() const {
   j["wall_seconds"] = r.wall_seconds;
   j["setup_seconds"] = setup_seconds_;
   j["threads"] = r.threads;
+  j["automatic_threads"] = r.automatic_threads;
+  j["steps_on_one_thread"] = r.steps_on_one_thread;
+  j["thread_switches"] = r.thread_switches;
   j["particles"] = r.particles;
   j["particle_steps_per_second"] = r.particle_steps_per_second;
   j["ns_per_particle_step"] =

@@ -20,17 +20,16 @@ void BandSplit::reserve(std::size_t n) {
   receivers.reserve(n);
 }
 
-void BandSplit::build(const NeighborList& list, const Particles& p, int threads, PairConstants& pc,
+void BandSplit::build(const NeighborList& list, const Particles& p, PairConstants& pc,
                       std::vector<std::int32_t>& scratch) {
   const std::size_t n = p.size();
-  cut(list, n, threads);
+  cut(list, n);
   assign_cross_slots(list, p, pc);
   list_receivers(list, n, scratch);
 }
 
-// Band edges at equal shares of the work, chosen from the list alone; thread t takes
-// bands t K/T .. (t + 1) K/T.
-void BandSplit::cut(const NeighborList& list, std::size_t n, int threads) {
+// Band edges at equal shares of the work, chosen from the list alone.
+void BandSplit::cut(const NeighborList& list, std::size_t n) {
   const auto& half = list.half_start();
   const auto count = static_cast<std::size_t>(bands);
   band_begin.assign(count + 1, n);
@@ -42,10 +41,6 @@ void BandSplit::cut(const NeighborList& list, std::size_t n, int threads) {
     while (i < n && static_cast<double>(half[i]) + 2.0 * static_cast<double>(i) < target) ++i;
     band_begin[b] = i;
   }
-  thread_begin.assign(static_cast<std::size_t>(threads) + 1, bands);
-  for (int t = 0; t <= threads; ++t)
-    thread_begin[static_cast<std::size_t>(t)] =
-        static_cast<int>(static_cast<std::int64_t>(t) * bands / threads);
   max_band_pairs = 0;
   for (std::size_t b = 0; b < count; ++b)
     max_band_pairs = std::max(

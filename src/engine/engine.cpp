@@ -108,7 +108,7 @@ void Engine::rebuild(bool resort, SpringClock c) {
 }
 
 void Engine::split_bands() {
-  split.build(list, p, static_cast<int>(batches.size()), pair, scratch_i);
+  split.build(list, p, pair, scratch_i);
   for (auto& batch : batches) batch.resize(split.max_band_pairs);
 }
 

@@ -85,7 +85,12 @@ std::int64_t StepRegion::run(Engine& e, std::int64_t step0, std::int64_t steps, 
   const auto bands = static_cast<std::size_t>(e.split.bands);
   if (thread_begin_.size() != static_cast<std::size_t>(threads_) + 1 ||
       band_cost_.size() != bands) {
-    thread_begin_ = e.split.thread_begin;
+    // BandSplit's equal split, for this region's thread count (which may be below the
+    // engine's: the automatic choice runs chunks on one thread of a team).
+    thread_begin_.assign(static_cast<std::size_t>(threads_) + 1, e.split.bands);
+    for (int t = 0; t <= threads_; ++t)
+      thread_begin_[static_cast<std::size_t>(t)] =
+          static_cast<int>(static_cast<std::int64_t>(t) * e.split.bands / threads_);
     band_cost_.assign(bands, BandCost{});
     timed_steps_ = 0;
     split_cost_.assign((static_cast<std::size_t>(threads_) + 1) * (bands + 1), 0.0);

@@ -140,6 +140,41 @@ TEST(ThreadIdentity, JoltedCrystal1600AnyThreadSplit) {
   expect_thread_identity(s, disks, 8000, 2, false);
 }
 
+// The automatic thread count steps chunks on one thread or on the team, switching between
+// them as the run goes; switched every 97 steps (whatever the times, so both regions run,
+// their chunks starting and ending between list rebuilds and between a rebuild's steps),
+// an 800-disk jolted crystal gives one thread's bits, with teams of 2 and 3.
+TEST(ThreadIdentity, AutomaticCountSwitchingEveryChunk) {
+  const Scene s = driven(800, InitKind::kCrystalA, 2.0, 0.0);
+  const auto disks = make_initial_disks(s, 1);
+  for (const int team : {2, 3}) {
+    Simulation one(s, disks, 1), automatic(s, disks, -team);
+    ASSERT_EQ(automatic.threads(), team);
+    ASSERT_TRUE(automatic.thread_choice().adaptive());
+    automatic.alternate_thread_counts(97);
+    // Uneven calls, so chunks also end inside a call and span calls.
+    for (const std::int64_t n : {1000, 37, 2500, 1, 2462}) {
+      one.advance(n);
+      automatic.advance(n);
+      ASSERT_TRUE(test::snapshots_bitwise_equal(one.snapshot(), automatic.snapshot()))
+          << "team " << team << ", after step " << one.step_count();
+    }
+    const ThreadChoice& c = automatic.thread_choice();
+    EXPECT_EQ(c.steps_on_one() + c.steps_on_team(), automatic.step_count());
+    // 6000 steps in chunks of 97: 31 or 32 chunks on each count.
+    EXPECT_GE(c.steps_on_one(), 30 * 97);
+    EXPECT_GE(c.steps_on_team(), 30 * 97);
+    EXPECT_GT(one.rebuilds(), 3) << "the run should rebuild while the counts alternate";
+    EXPECT_EQ(one.rebuilds(), automatic.rebuilds());
+    const double k1 = one.kinetic_energy(), k2 = automatic.kinetic_energy();
+    EXPECT_EQ(std::memcmp(&k1, &k2, sizeof k1), 0);
+    std::printf(
+        "  team of %d: %lld steps on one thread, %lld on the team, %lld rebuilds: identical\n",
+        team, static_cast<long long>(c.steps_on_one()), static_cast<long long>(c.steps_on_team()),
+        static_cast<long long>(one.rebuilds()));
+  }
+}
+
 // A box 400 wide holds 800 disks in two rows: slots run along a row, so the disk above a
 // disk is ~400 slots on, two bands of 200 away. Pairs then reach beyond the next band and
 // every disk pass waits for all lower threads (the fallback of the pipelined step).

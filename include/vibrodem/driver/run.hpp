@@ -26,7 +26,10 @@ struct RunResult {
   double simulated_time = 0.0;
   double wall_seconds = 0.0;       // time stepping in this call
   double total_wall_seconds = 0.0; // all segments together
-  int threads = 1;
+  int threads = 1;                 // the engine's threads (an automatic count's team)
+  bool automatic_threads = false;  // the count chose itself, chunk by chunk (ThreadChoice)
+  std::int64_t steps_on_one_thread = 0;  // of this segment's steps, those run on one thread
+  std::int64_t thread_switches = 0;      // times the automatic count changed its choice
   std::size_t particles = 0;
   double particle_steps_per_second = 0.0;  // segment_steps * particles / wall_seconds
   double kinetic_energy = 0.0;

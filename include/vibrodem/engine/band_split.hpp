@@ -33,7 +33,6 @@ struct PairConstants {
 struct BandSplit {
   int bands = 1;
   std::vector<std::size_t> band_begin;   // slots of band b: band_begin[b] .. band_begin[b + 1]
-  std::vector<int> thread_begin;         // bands of thread t: thread_begin[t] .. [t + 1]
   bool adjacent = true;                  // every cross pair ends in the next band
   std::size_t max_band_pairs = 0;        // pairs of the band that has most
   std::vector<std::int32_t> cross_slot;  // cross slot of pair p, or -1
@@ -53,8 +52,9 @@ struct BandSplit {
 
   void reserve(std::size_t disks);
   // At every list build: bands of about equal work (a disk counts 2, each of its half-list
-  // pairs 1), their threads, the pair constants and the cross slots.
-  void build(const NeighborList& list, const Particles& p, int threads, PairConstants& pc,
+  // pairs 1), the pair constants and the cross slots. (The threads' share of the bands is
+  // StepRegion's.)
+  void build(const NeighborList& list, const Particles& p, PairConstants& pc,
              std::vector<std::int32_t>& scratch);
   std::size_t begin_of(int band) const noexcept {
     return band_begin[static_cast<std::size_t>(band)];
@@ -62,7 +62,7 @@ struct BandSplit {
   std::size_t bytes() const noexcept;
 
  private:
-  void cut(const NeighborList& list, std::size_t n, int threads);
+  void cut(const NeighborList& list, std::size_t n);
   void assign_cross_slots(const NeighborList& list, const Particles& p, PairConstants& pc);
   void list_receivers(const NeighborList& list, std::size_t n, std::vector<std::int32_t>& cursor);
 };
