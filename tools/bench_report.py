@@ -174,6 +174,19 @@ def targets(w, rows):
             if auto > 1:
                 cells.append(f"N = {n} {INIT[init]}: {int(auto)} threads, {fmt(q)}× the 1-thread time")
     auto_text = "; ".join(cells) if cells else "1 thread at every N measured"
+    # Since session 14 the count is chosen as the run goes: BM_AutoThreads measures it.
+    autos = [r for r in rows.values() if r.family == "BM_AutoThreads" and r.params.get("threads") == 0]
+    if autos:
+        worst, cells = None, []
+        for r in sorted(autos, key=lambda r: (r.params.get("gamma10"), r.params.get("N"))):
+            p = r.params
+            one = find(rows, "BM_AutoThreads", N=p["N"], threads=1, init=p["init"], gamma10=p["gamma10"])
+            q = ratio(r.stat("ns_per_particle_step"), one.stat("ns_per_particle_step") if one else None)
+            if q is None:
+                continue
+            worst = q if worst is None else max(worst, q)
+            cells.append(f"N = {p['N']} Gamma {p['gamma10'] / 10:g}: {fmt(q)}×")
+        auto_text = "BM_AutoThreads, automatic over 1 thread: " + "; ".join(cells)
     lines.append(("automatic thread count never slower than 1 thread", auto_text + (f" (worst {fmt(worst)}×)" if worst else ""),
                   None if worst is None else worst <= 1.0))
     for n in (800, 1600):
@@ -395,6 +408,30 @@ def report(context, rows, machine_text):
               f"{fmt(b)} | {fmt(ratio(b, a))} | {fmt(r.stat('split_changes'))} | {r.repetitions()} |")
         w("\nOne whole period each, ns per particle-step (medians); ratio < 1: the split by "
           "measured band cost is faster. Which thread runs a band changes no bit.\n")
+
+    # The automatic thread count against one and two threads fixed.
+    autos = [r for r in rows.values() if r.family == "BM_AutoThreads" and r.params.get("threads") == 0
+             and not getattr(r, "error", None)]
+    if autos:
+        w("## The automatic thread count (BM_AutoThreads): against one and two threads\n")
+        w("| N | init | Gamma | 1 thread | 2 threads | automatic | auto / best | auto / 1 thread | "
+          "steps on 1 thread | switches | reps |")
+        w("|---|---|---|---|---|---|---|---|---|---|---|")
+        for r in sorted(autos, key=lambda r: (r.params.get("gamma10"), r.params.get("init"), r.params.get("N"))):
+            p = r.params
+            fixed = {t: find(rows, "BM_AutoThreads", N=p["N"], threads=t, init=p["init"], gamma10=p["gamma10"])
+                     for t in (1, 2)}
+            one, two = (fixed[t].stat("ns_per_particle_step") if fixed[t] else None for t in (1, 2))
+            a = r.stat("ns_per_particle_step")
+            best = min(x for x in (one, two) if x is not None) if (one or two) else None
+            share = r.stat("one_thread_share")
+            w(f"| {p['N']} | {INIT[p['init']]} | {p['gamma10'] / 10:g} | {fmt(one)} | {fmt(two)} | {fmt(a)} | "
+              f"{fmt(ratio(a, best))} | {fmt(ratio(a, one))} | "
+              f"{'–' if share is None else f'{100 * share:.0f} %'} | {fmt(r.stat('thread_switches'))} | "
+              f"{r.repetitions()} |")
+        w("\nOne whole period each from a new simulation, ns per particle-step (medians). The automatic "
+          "count runs chunks of about 2^21 particle-steps on one thread or two and keeps the faster, "
+          "probing the other now and then; its probes are part of its time.\n")
 
     # Phase profile.
     profiles = [r for r in rows.values() if r.family == "BM_PhaseProfile" and not getattr(r, "error", None)]
