@@ -35,7 +35,7 @@ void ThreadChoice::record(std::int64_t steps, double seconds) noexcept {
   if (!adaptive_) return;
   chunk_done_ += steps;
   chunk_seconds_ += seconds;
-  if (chunk_done_ >= chunk_steps_) end_chunk();
+  if (chunk_done_ >= length()) end_chunk();
 }
 
 void ThreadChoice::end_chunk() noexcept {
@@ -70,23 +70,34 @@ void ThreadChoice::end_chunk() noexcept {
 void ThreadChoice::judge(double ratio) noexcept {
   votes_[static_cast<std::size_t>(vote_count_ % kVotes)] = ratio;
   ++vote_count_;
+  const auto vote = [&](int back) {
+    return votes_[static_cast<std::size_t>((vote_count_ - back) % kVotes)];
+  };
+  bool move = false;
   if (vote_count_ >= kVotes) {
     std::array<double, kVotes> last = votes_;
     std::nth_element(last.begin(), last.begin() + kVotes / 2, last.end());
-    if (last[kVotes / 2] < 1.0 - kMargin) {
-      chosen_ = other(chosen_);
-      ++switches_;
-      vote_count_ = 0;
-      interval_ = 1;
-      since_probe_ = 0;
-      switched_now_ = true;
-      return;
-    }
+    move = last[kVotes / 2] < 1.0 - kMargin;
   }
-  // A probe that confirms the choice spaces the next one out (four times as far when the
-  // other count lost clearly); one that does not calls for more soon.
-  const int growth = ratio >= kClearLoss ? 4 : 2;
-  interval_ = ratio >= 1.0 - kMargin ? std::min(growth * interval_, kMaxInterval) : 1;
+  // Two probes in a row that won clearly need no third.
+  if (vote_count_ >= 2 && vote(1) * kClearLoss < 1.0 && vote(2) * kClearLoss < 1.0) move = true;
+  if (move) {
+    chosen_ = other(chosen_);
+    ++switches_;
+    vote_count_ = 0;
+    interval_ = 1;
+    since_probe_ = 0;
+    probe_shift_ = 0;
+    switched_now_ = true;
+    return;
+  }
+  // A probe that confirms the choice spaces the next one out (four times as far, and the
+  // next probe half as long, down to an eighth of a chunk, when the other count lost
+  // clearly: on a machine whose cores are all busy a team can take several times as long);
+  // one that does not calls for more soon.
+  const bool clear_loss = ratio >= kClearLoss;
+  probe_shift_ = clear_loss ? std::min(probe_shift_ + 1, kMaxProbeShift) : 0;
+  interval_ = ratio >= 1.0 - kMargin ? std::min((clear_loss ? 4 : 2) * interval_, kMaxInterval) : 1;
 }
 
 }  // namespace vibrodem

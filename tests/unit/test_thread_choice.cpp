@@ -26,8 +26,8 @@ struct Outcome {
 Outcome drive(ThreadChoice& c, int chunks, const CostOf& cost, double noise) {
   Outcome o;
   std::uint32_t state = 12345;
-  const std::int64_t steps = c.chunk_left();
   for (int k = 0; k < chunks; ++k) {
+    const std::int64_t steps = c.chunk_left();  // a probe may be shorter than a chunk
     state = state * 1664525u + 1013904223u;
     const double u = static_cast<double>(state >> 8) / static_cast<double>(1u << 24);
     const double factor = 1.0 + noise * (2.0 * u - 1.0);
@@ -156,6 +156,31 @@ TEST(ThreadChoice, NotFooledByTheCycle) {
       },
       0.0);
   EXPECT_EQ(o.switches, 0);
+}
+
+// The team 2x faster: two clear wins in a row are enough, so the first guess (one thread)
+// is left after two probes, within 5 chunks.
+TEST(ThreadChoice, TwoClearWinsSwitchAtOnce) {
+  ThreadChoice c = starting_on(1);
+  const Outcome o = drive(
+      c, 200, [](int t, int) { return t == 1 ? 2.0e-6 : 1.0e-6; }, 0.1);
+  ASSERT_GE(o.first_switch, 0);
+  EXPECT_LE(o.first_switch, 5);
+  EXPECT_EQ(o.switches, 1);
+}
+
+// Two runs side by side on a two-core machine: the team's probes take 3.3x as long as one
+// thread (measured: 40 us against 12 us per step at N = 800). The probes grow far apart and
+// short, so keeping one thread costs under 1 % over 2000 chunks, and it never switches.
+TEST(ThreadChoice, BusyMachineProbesCostLittle) {
+  ThreadChoice c = starting_on(1);
+  const Outcome o = drive(
+      c, 2000, [](int t, int) { return t == 1 ? 1.0e-6 : 3.3e-6; }, 0.2);
+  EXPECT_EQ(o.switches, 0);
+  const double steps = static_cast<double>(o.on_one + o.on_team);
+  EXPECT_LT(o.seconds / (1.0e-6 * steps), 1.01);
+  EXPECT_LT(static_cast<double>(o.on_team), 0.01 * steps);
+  EXPECT_GE(c.probes(), 20) << "it should keep checking";
 }
 
 // Tests' mode: the counts alternate at every chunk.

@@ -1,20 +1,24 @@
 // ThreadChoice: the automatic thread count, chosen from the run's own measured step times.
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <cstddef>
 #include <cstdint>
 
 namespace vibrodem {
 
-// When no thread count is asked for, a run steps in chunks of about 2^21 particle-steps
-// (and at most 1/64 of a drive period), each on one thread or on the whole team. Mostly it runs the
-// count it has chosen; now and then one chunk runs the other count (a probe), and the probe's time
-// per step is compared with the mean of the chosen chunks just before and just after it, so that
-// the slow drift of the cost over the drive cycle cancels. The choice moves to the other count when
-// the median of the last three probes says it is faster by more than kMargin; each probe that
-// confirms the choice doubles the chunks until the next one (quadruples them when the probe
-// took kClearLoss times as long or more), up to kMaxInterval. Which
+// When no thread count is asked for, a run steps in chunks of about 2^21 particle-steps (and
+// at most 1/64 of a drive period), each on one thread or on the whole team. Mostly it runs the
+// count it has chosen; now and then one chunk runs the other count (a probe), and the probe's
+// time per step is compared with the mean of the chosen chunks just before and just after it,
+// so that the slow drift of the cost over the drive cycle cancels. The choice moves to the
+// other count when the median of the last three probes says it is faster by more than
+// kMargin, or when the last two both took less than 1/kClearLoss of the time. Each probe that
+// confirms the choice doubles the chunks until the next one, up to kMaxInterval; one that
+// lost clearly (took kClearLoss times as long or more) quadruples them and halves the next
+// probe's length, down to an eighth of a chunk, so that a team on a machine whose cores are
+// busy with other work (several times slower then) costs little to keep checking. Which
 // thread count steps a chunk never changes a bit of the results.
 class ThreadChoice {
  public:
@@ -23,6 +27,7 @@ class ThreadChoice {
   static constexpr double kClearLoss = 1.25;
   static constexpr int kMaxInterval = 64;
   static constexpr int kVotes = 3;
+  static constexpr int kMaxProbeShift = 3;
 
   // The chunk for a bed of this many disks: 2^21 particle-steps, at most 1/64 of a drive
   // period (steps_per_period <= 0: no drive), at least 256 steps.
@@ -34,7 +39,7 @@ class ThreadChoice {
   int team() const noexcept { return team_; }
   // The thread count of the current chunk, and the steps left in it.
   int next() const noexcept { return probing_ ? other(chosen_) : chosen_; }
-  std::int64_t chunk_left() const noexcept { return chunk_steps_ - chunk_done_; }
+  std::int64_t chunk_left() const noexcept { return length() - chunk_done_; }
   // Steps run on next() threads and the seconds they took (the step loop only).
   void record(std::int64_t steps, double seconds) noexcept;
 
@@ -50,6 +55,10 @@ class ThreadChoice {
 
  private:
   int other(int threads) const noexcept { return threads == 1 ? team_ : 1; }
+  // Steps of the current chunk: a probe may be shorter (probe_shift_).
+  std::int64_t length() const noexcept {
+    return probing_ ? std::max<std::int64_t>(1, chunk_steps_ >> probe_shift_) : chunk_steps_;
+  }
   void end_chunk() noexcept;
   void judge(double ratio) noexcept;
 
@@ -66,6 +75,7 @@ class ThreadChoice {
   // probe waiting for the chosen chunk after it (< 0: none).
   double before_ = -1.0, probe_ = -1.0;
   int interval_ = 1;  // chosen chunks between two probes
+  int probe_shift_ = 0;  // a probe runs chunk_steps_ >> probe_shift_ steps
   int since_probe_ = 0;
   std::array<double, kVotes> votes_{};  // the last probes' ratios (probe / chosen)
   int vote_count_ = 0;
