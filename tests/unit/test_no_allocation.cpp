@@ -1,9 +1,11 @@
 // The time-step loop allocates nothing: after a warm-up that sizes every buffer, thousands
-// of steps of a driven bed, with neighbour rebuilds and re-sorts, on 1 and 2 threads, leave
+// of steps of a driven bed, with neighbour rebuilds and re-sorts, on 1 and 2 threads and
+// with the automatic count switching between them, leave
 // the count of global operator new calls unchanged. (Counting replacement of the global
 // operator new for this test executable; it forwards to malloc.)
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cstdlib>
 #include <new>
@@ -34,6 +36,8 @@ void operator delete(void* p, const std::nothrow_t&) noexcept { std::free(p); }
 namespace vibrodem {
 namespace {
 
+// threads = -2: the automatic count with a team of two, switched every 500 steps (both
+// step regions are used in the warm-up).
 void expect_no_allocation(int threads) {
   Scene s;
   s.particles.count = 800;
@@ -42,7 +46,8 @@ void expect_no_allocation(int threads) {
   s.drive.ramp_periods = 0.0;  // jolted: the bed flies, the list is rebuilt often
   s.neighbor.resort_every = 1;
   validate_scene(s);
-  Simulation sim(s, make_initial_disks(s, threads), threads);
+  Simulation sim(s, make_initial_disks(s, std::max(1, threads)), threads);
+  if (threads < 0) sim.alternate_thread_counts(500);
   sim.advance(3000);  // warm-up: the first rebuilds may still grow a buffer
   const std::int64_t rebuilds = sim.rebuilds();
   const long long before = g_allocations.load();
@@ -56,6 +61,7 @@ void expect_no_allocation(int threads) {
 
 TEST(NoAllocation, StepLoopOneThread) { expect_no_allocation(1); }
 TEST(NoAllocation, StepLoopTwoThreads) { expect_no_allocation(2); }
+TEST(NoAllocation, StepLoopAutomaticCountSwitching) { expect_no_allocation(-2); }
 
 }  // namespace
 }  // namespace vibrodem
