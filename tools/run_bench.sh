@@ -15,7 +15,7 @@
 # BM_ThreadSplit rows (session 13) add one whole period per row and repetition, 3.2-4.7 s each
 # at run K's medians: about 80 s with 5 repetitions. The BM_AutoThreads rows (session 14: the
 # automatic thread count against one and two threads, N = 400, 800, 1600, Gamma 0 and 2) add
-# 18 whole periods per repetition: about 5 minutes with 5 repetitions.
+# 18 whole periods per repetition: about 6.5 minutes with 5 repetitions (9 minutes for 7 in run L).
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 out=${1:-$root/build/bench-results/$(date +%Y%m%d-%H%M%S)}
