@@ -55,8 +55,8 @@ void BM_StepPhases(benchmark::State& state) {
   const DrivenBed& bed = driven_bed(n, static_cast<Init>(state.range(2)));
   auto sims = phase_sims(bed, threads);
   run_windows(state, sims, window_steps(bed.derived), n, nullptr);
-  // What the engine takes for this N when no thread count is given (the report checks
-  // that it is never slower than one thread).
+  // The count an automatic run starts from at this N (it then measures and may move:
+  // BM_AutoThreads; the report checks those rows against one thread when it has them).
   state.counters["auto_threads"] = Simulation::automatic_threads(static_cast<std::size_t>(n));
 }
 
