@@ -18,15 +18,17 @@ namespace {
 using CostOf = std::function<double(int threads, int chunk)>;
 
 struct Outcome {
-  std::int64_t on_one = 0, on_team = 0, switches = 0;
-  int first_switch = -1;  // chunk of the first switch
-  double seconds = 0.0;
+  std::int64_t on_one = 0, on_team = 0, switches = 0;  // totals of the choice so far
+  int first_switch = -1;  // chunk of the first switch in this call
+  double seconds = 0.0;   // time of this call's chunks
 };
 
-Outcome drive(ThreadChoice& c, int chunks, const CostOf& cost, double noise) {
+// Runs chunks first .. last - 1 (cost(threads, k) per step).
+Outcome drive(ThreadChoice& c, int first, int last, const CostOf& cost, double noise) {
   Outcome o;
-  std::uint32_t state = 12345;
-  for (int k = 0; k < chunks; ++k) {
+  std::uint32_t state = 12345u + static_cast<std::uint32_t>(first);
+  const std::int64_t switches_before = c.switches();
+  for (int k = first; k < last; ++k) {
     const std::int64_t steps = c.chunk_left();  // a probe may be shorter than a chunk
     state = state * 1664525u + 1013904223u;
     const double u = static_cast<double>(state >> 8) / static_cast<double>(1u << 24);
@@ -38,12 +40,16 @@ Outcome drive(ThreadChoice& c, int chunks, const CostOf& cost, double noise) {
     c.record(part, seconds * static_cast<double>(part) / static_cast<double>(steps));
     c.record(steps - part,
              seconds * static_cast<double>(steps - part) / static_cast<double>(steps));
-    if (o.first_switch < 0 && c.switches() > 0) o.first_switch = k;
+    if (o.first_switch < 0 && c.switches() > switches_before) o.first_switch = k;
   }
   o.on_one = c.steps_on_one();
   o.on_team = c.steps_on_team();
   o.switches = c.switches();
   return o;
+}
+
+Outcome drive(ThreadChoice& c, int chunks, const CostOf& cost, double noise) {
+  return drive(c, 0, chunks, cost, noise);
 }
 
 constexpr std::size_t kDisks = 1600;
@@ -99,7 +105,7 @@ TEST(ThreadChoice, KeepsOneThreadWhenTheTeamIsSlower) {
       c, 2000, [](int t, int) { return t == 1 ? 1.0e-6 : 1.5e-6; }, 0.2);
   EXPECT_EQ(o.switches, 0);
   EXPECT_EQ(c.chosen(), 1);
-  const double chunks = 2000.0, ideal = chunks * 1.0e-6 * static_cast<double>(c.chunk_left());
+  const double ideal = 1.0e-6 * static_cast<double>(o.on_one + o.on_team);
   EXPECT_LT(o.seconds / ideal, 1.02);
 }
 
@@ -119,24 +125,13 @@ TEST(ThreadChoice, LeavesAWrongFirstGuess) {
 // apart; after one that disagrees they come at every other chunk, and three vote).
 TEST(ThreadChoice, FollowsAChangeOfRegime) {
   ThreadChoice c = starting_on(1);
-  int back = -1;
-  std::int64_t switches_before = 0;
   const CostOf cost = [](int t, int k) {
     const bool early = k < 500;
     return (t == 1) == early ? 1.4e-6 : 1.0e-6;
   };
-  drive(c, 500, cost, 0.1);
-  switches_before = c.switches();
+  drive(c, 0, 500, cost, 0.1);
   EXPECT_EQ(c.chosen(), 2);
-  // Continue from chunk 500 on.
-  std::uint32_t state = 99;
-  const std::int64_t steps = c.chunk_left();
-  for (int k = 500; k < 1000; ++k) {
-    state = state * 1664525u + 1013904223u;
-    const double factor = 1.0 + 0.1 * (2.0 * static_cast<double>(state >> 8) / (1u << 24) - 1.0);
-    c.record(steps, cost(c.next(), k) * factor * static_cast<double>(steps));
-    if (back < 0 && c.switches() > switches_before) back = k;
-  }
+  const int back = drive(c, 500, 1000, cost, 0.1).first_switch;
   ASSERT_GE(back, 0) << "never went back to one thread";
   EXPECT_LE(back - 500, 80);
   EXPECT_EQ(c.chosen(), 1);
