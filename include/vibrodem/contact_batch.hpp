@@ -18,6 +18,8 @@ struct ContactBatch {
   std::vector<std::uint8_t> touch;  // per pair of the band: 1 where it touches (portable path)
   std::vector<std::int32_t> pair, first, second;  // list index and the two disks' slots
   std::vector<double> rx, rz;                     // r_a - r_c
+  // |r_a - r_c| and its reciprocal, the first loop of stage 2 (src/engine/pair_pass.cpp).
+  std::vector<double> dist, inv_dist;
   std::vector<double> d, m_eff, r_a, r_c;
   std::vector<double> spring;    // tangential spring valid for this step (else 0)
   std::vector<double> dvx, dvz;  // v_a - v_c
@@ -77,16 +79,16 @@ struct ContactBatch {
     return touch.capacity() + touch_group.capacity() * sizeof(std::int32_t) +
            event.capacity() * sizeof(std::int64_t) +
            (pair.capacity() * 4 + near_wall.capacity()) * sizeof(std::int32_t) +
-           rx.capacity() * 16 * sizeof(double);
+           rx.capacity() * 18 * sizeof(double);
   }
 
  private:
   std::array<std::vector<std::int32_t>*, 4> int_columns() {
     return {&pair, &first, &second, &event_list};
   }
-  std::array<std::vector<double>*, 16> double_columns() {
-    return {&rx,  &rz,   &d,  &m_eff, &r_a, &r_c, &spring,     &dvx,
-            &dvz, &spin, &px, &pz,    &ta,  &tc,  &spring_new, &overlap};
+  std::array<std::vector<double>*, 18> double_columns() {
+    return {&rx, &rz, &dist, &inv_dist, &d,  &m_eff, &r_a,        &r_c,    &spring,
+            &dvx, &dvz, &spin, &px,      &pz, &ta,    &tc,  &spring_new, &overlap};
   }
 };
 

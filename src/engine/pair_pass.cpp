@@ -35,6 +35,8 @@ void start_band(Engine& e, std::size_t lo, std::size_t hi, std::size_t cross_lo,
 struct BatchInputs {
   const double* __restrict rx;
   const double* __restrict rz;
+  const double* __restrict dist;
+  const double* __restrict inv_dist;
   const double* __restrict d;
   const double* __restrict m_eff;
   const double* __restrict r_a;
@@ -47,6 +49,8 @@ struct BatchInputs {
   explicit BatchInputs(const ContactBatch& b) noexcept
       : rx(b.rx.data()),
         rz(b.rz.data()),
+        dist(b.dist.data()),
+        inv_dist(b.inv_dist.data()),
         d(b.d.data()),
         m_eff(b.m_eff.data()),
         r_a(b.r_a.data()),
@@ -56,11 +60,12 @@ struct BatchInputs {
         dvz(b.dvz.data()),
         spin(b.spin.data()) {}
 
-  // Contact j's geometry and kinematics (v_t with friction only).
+  // Contact j's geometry and kinematics (v_t with friction only), from its distance and
+  // reciprocal (distances()).
   template <class F>
   ContactGeometry geometry(const UniformDisk& u, std::size_t j) const noexcept {
     const double x = rx[j], z = rz[j], dj = F::kUniform ? u.d : d[j];
-    const double r = std::sqrt(x * x + z * z), inv_r = 1.0 / r;
+    const double r = dist[j], inv_r = inv_dist[j];
     ContactGeometry geo;
     geo.nx = x * inv_r;
     geo.nz = z * inv_r;
@@ -117,8 +122,27 @@ void redo_events(const Engine& e, ContactBatch& batch, std::size_t m_pad) noexce
   }
 }
 
+// Stage 2's first loop: each contact's distance and its reciprocal, the contact law's only
+// long-latency operations (a square root and a division). On their own in a short loop
+// their chains overlap across many contacts; inside the contact law's long loop body the
+// core held only a few contacts in flight and waited on them (perf on the resting crystal:
+// a quarter of the step in stage 2). The same operations, so the same bits.
+inline void distances(ContactBatch& batch, std::size_t m_pad) noexcept {
+  const double* __restrict rx = batch.rx.data();
+  const double* __restrict rz = batch.rz.data();
+  double* __restrict dist = batch.dist.data();
+  double* __restrict inv_dist = batch.inv_dist.data();
+#pragma omp simd
+  for (std::size_t j = 0; j < m_pad; ++j) {
+    const double r = std::sqrt(rx[j] * rx[j] + rz[j] * rz[j]);
+    dist[j] = r;
+    inv_dist[j] = 1.0 / r;
+  }
+}
+
 template <class F, bool kTouch>
 double evaluate_contacts_with(const Engine& e, ContactBatch& batch, std::size_t m_pad) noexcept {
+  distances(batch, m_pad);
   const double dt = e.params.dt, max_overlap = e.params.max_overlap;
   const LinearSpringDashpot pm = e.params.pair_model;
   const UniformDisk u = e.uniform;
