@@ -257,10 +257,17 @@ std::size_t touching_pairs(const PairColumns pc, const double* xz, std::size_t p
   std::size_t groups = 0;
   const __m256d d_uniform = _mm256_set1_pd(pc.uniform_d);
   const __m256d d2_uniform = _mm256_mul_pd(d_uniform, d_uniform);
-  for (std::size_t p = p0; p < p1; p += 8) {
-    const std::size_t n8 = p1 - p < 8 ? p1 - p : 8;
-    const std::int32_t* ia = pc.first + p;
-    const std::int32_t* ic = pc.second + p;
+  // Two loops. The first has only the distance test: each group's (rx, rz) stored in pair
+  // order at p - p0 of the batch's columns, and the groups that hold a touching pair listed
+  // (without a branch). Its groups do not depend on one another, so the core runs many at
+  // once. The second compacts the listed groups: where a group's contacts go (m) then
+  // depends only on the list, not on a chain of dependent loads, a square and a comparison
+  // per group. The compacted (rx, rz) overwrite the pair-order ones in place: m <= p - p0,
+  // and a group's two halves are loaded before they are stored.
+  const auto indices = [&](std::size_t p, std::size_t n8, const std::int32_t*& ia,
+                           const std::int32_t*& ic) {
+    ia = pc.first + p;
+    ic = pc.second + p;
     if (n8 < 8) {  // the band's last pairs: repeat the last one in the idle lanes
       for (std::size_t j = 0; j < 8; ++j) {
         tail_a[j] = ia[j < n8 ? j : n8 - 1];
@@ -269,7 +276,11 @@ std::size_t touching_pairs(const PairColumns pc, const double* xz, std::size_t p
       ia = tail_a;
       ic = tail_c;
     }
-    __m256d rx[2], rz[2], d[2];
+  };
+  for (std::size_t p = p0; p < p1; p += 8) {
+    const std::size_t n8 = p1 - p < 8 ? p1 - p : 8;
+    const std::int32_t *ia, *ic;
+    indices(p, n8, ia, ic);
     unsigned on = 0;
     for (int h = 0; h < 2; ++h) {
       const std::int32_t* a = ia + 4 * h;
@@ -277,16 +288,33 @@ std::size_t touching_pairs(const PairColumns pc, const double* xz, std::size_t p
       // (x, z) of pairs 0 and 2, and of pairs 1 and 3, of the half: unpacked in pair order.
       const __m256d s02 = _mm256_sub_pd(load2x2(xz, a[0], a[2]), load2x2(xz, c[0], c[2]));
       const __m256d s13 = _mm256_sub_pd(load2x2(xz, a[1], a[3]), load2x2(xz, c[1], c[3]));
-      rx[h] = _mm256_unpacklo_pd(s02, s13);
-      rz[h] = _mm256_unpackhi_pd(s02, s13);
-      d[h] = kUniform ? d_uniform : load4_live(pc.d + p + 4 * h, 4 * h, n8);
-      const __m256d r2 = _mm256_fmadd_pd(rx[h], rx[h], _mm256_mul_pd(rz[h], rz[h]));
-      const __m256d d2 = kUniform ? d2_uniform : _mm256_mul_pd(d[h], d[h]);
+      const __m256d rx = _mm256_unpacklo_pd(s02, s13);
+      const __m256d rz = _mm256_unpackhi_pd(s02, s13);
+      _mm256_storeu_pd(out_rx + (p - p0) + 4 * h, rx);
+      _mm256_storeu_pd(out_rz + (p - p0) + 4 * h, rz);
+      const __m256d d2 = kUniform ? d2_uniform : [&] {
+        const __m256d d = load4_live(pc.d + p + 4 * h, 4 * h, n8);
+        return _mm256_mul_pd(d, d);
+      }();
+      const __m256d r2 = _mm256_fmadd_pd(rx, rx, _mm256_mul_pd(rz, rz));
       on |= static_cast<unsigned>(_mm256_movemask_pd(_mm256_cmp_pd(r2, d2, _CMP_LT_OQ))) << (4 * h);
     }
     on &= (1u << n8) - 1u;
-    if (on == 0) continue;
-    out_group[groups++] = static_cast<std::int32_t>(256 * ((p - p0) / 8) + on);
+    out_group[groups] = static_cast<std::int32_t>(256 * ((p - p0) / 8) + on);
+    groups += on != 0 ? 1 : 0;
+  }
+  for (std::size_t k = 0; k < groups; ++k) {
+    const auto on = static_cast<unsigned>(out_group[k] & 255);
+    const std::size_t p = p0 + 8 * static_cast<std::size_t>(out_group[k] / 256);
+    const std::size_t n8 = p1 - p < 8 ? p1 - p : 8;
+    const std::int32_t *ia, *ic;
+    indices(p, n8, ia, ic);
+    __m256d rx[2], rz[2], d[2];
+    for (int h = 0; h < 2; ++h) {
+      rx[h] = _mm256_loadu_pd(out_rx + (p - p0) + 4 * h);
+      rz[h] = _mm256_loadu_pd(out_rz + (p - p0) + 4 * h);
+      d[h] = kUniform ? d_uniform : load4_live(pc.d + p + 4 * h, 4 * h, n8);
+    }
     const unsigned lo = on & 15u, hi = on >> 4;
     const auto n_lo = static_cast<std::size_t>(__builtin_popcount(lo));
     const auto keep = [&](double* out, __m256d v_lo, __m256d v_hi) {
