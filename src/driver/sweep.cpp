@@ -148,9 +148,16 @@ void SweepRunner::launch_next() {
   launch(p, false);
 }
 
+// The sweep's tail: a point started when no other is left to start, on one-thread jobs with
+// more than one job, runs with the automatic thread count (no --threads) instead. While the
+// other jobs still run it measures its team slower and keeps (or moves to) one thread; once
+// they have ended, its cores are idle and it takes them where two threads pay (the count
+// changes no bit of a run).
 void SweepRunner::launch(const SweepPoint* p, bool fresh) {
   const fs::path dir = out_ / p->name;
-  driver::PointAttempt attempt = driver::prepare_point(sweep_, *p, dir, exe_, threads_, Json::object(), fresh);
+  const int threads = threads_ == 1 && jobs_ > 1 && pending_.empty() ? 0 : threads_;
+  driver::PointAttempt attempt =
+      driver::prepare_point(sweep_, *p, dir, exe_, threads, Json::object(), fresh);
   if (attempt.resumed && !options_.quiet)
     std::fprintf(stderr, "vibrodem sweep: %s: continuing from its checkpoint\n", p->name.c_str());
   const pid_t pid = driver::start_point(attempt, dir);

@@ -53,7 +53,8 @@ struct PointAttempt {
 };
 
 // `vibrodem run BASE --set ...` of a point from the start: its overrides, the frames or none,
-// the sweep's checkpoint keys (checkpoint_periods > 0), --threads, --summary DIR/summary.json.tmp.
+// the sweep's checkpoint keys (checkpoint_periods > 0), --threads (none for threads <= 0: the
+// automatic count), --summary DIR/summary.json.tmp.
 std::vector<std::string> point_run_command(const Sweep& sweep, const SweepPoint& p, const fs::path& dir,
                                            const std::string& exe, int threads);
 

@@ -107,8 +107,8 @@ std::vector<std::string> point_run_command(const Sweep& sweep, const SweepPoint&
                 {"--set", "checkpoint.file=" + quote_toml((dir / "checkpoint.h5").string()),
                  "--set", "checkpoint.every_periods=" + k});
   }
-  args.insert(args.end(), {"--threads", std::to_string(threads), "--summary",
-                           (dir / "summary.json.tmp").string(), "--quiet"});
+  if (threads > 0) args.insert(args.end(), {"--threads", std::to_string(threads)});
+  args.insert(args.end(), {"--summary", (dir / "summary.json.tmp").string(), "--quiet"});
   return args;
 }
 
@@ -128,16 +128,11 @@ PointAttempt prepare_point(const Sweep& sweep, const SweepPoint& p, const fs::pa
   for (const char* stale :
        {"summary.json", "summary.json.tmp", "summary.failed.json", "error.txt", "status.json"})
     fs::remove(dir / stale, ec);
-  if (a.resumed)
-    a.args = {exe,
-              "resume",
-              checkpoint.string(),
-              "--threads",
-              std::to_string(threads),
-              "--summary",
-              (dir / "summary.json.tmp").string(),
-              "--quiet"};
-  else
+  if (a.resumed) {
+    a.args = {exe, "resume", checkpoint.string()};
+    if (threads > 0) a.args.insert(a.args.end(), {"--threads", std::to_string(threads)});
+    a.args.insert(a.args.end(), {"--summary", (dir / "summary.json.tmp").string(), "--quiet"});
+  } else
     a.args = point_run_command(sweep, p, dir, exe, threads);
   Json record = sweep_point_record(sweep, p);
   record["command"] = a.args;

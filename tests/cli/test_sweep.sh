@@ -49,6 +49,18 @@ for c in Gamma K_m N_l s_c s_b convecting bouncing T_g_star p_s p_s_stderr slip_
   head -1 "$table" | tr ',' '\n' | grep -qx "$c" || fail "no column $c"
 done
 [[ $(grep -c ",ok," "$table") -eq 2 ]] || fail "expected 2 ok rows: $(cat "$table")"
+# The sweep's tail: on one-thread jobs, the last point to start runs with the automatic count
+# (no --threads in its command), the other three with --threads 1.
+fixed=0 automatic=0
+for f in "$work"/out/*/point.json; do
+  if grep -q '"--threads"' "$f"; then
+    grep -A1 '"--threads"' "$f" | grep -q '"1"' || fail "$f: --threads not 1"
+    fixed=$((fixed + 1))
+  else
+    automatic=$((automatic + 1))
+  fi
+done
+[[ $fixed -eq 3 && $automatic -eq 1 ]] || fail "expected 3 points on --threads 1 and 1 automatic: $fixed and $automatic"
 [[ $(grep -c ",failed,3," "$table") -eq 2 ]] || fail "expected 2 rows failed with exit code 3: $(cat "$table")"
 grep "^gamma1.0_max-overlap1e-07," "$table" | grep -q "failed,3,.*max_overlap" || fail "failed row does not carry the error"
 for p in gamma1.0_max-overlap1e-07 gamma2.0_max-overlap1e-07; do
