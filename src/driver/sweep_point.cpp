@@ -65,6 +65,13 @@ void append_log(const fs::path& log, const std::string& line) {
   std::ofstream(log, std::ios::app) << "=== vibrodem sweep " << utc_now() << ": " << line << "\n";
 }
 
+// The options a point's run and resume share: --threads (none for threads <= 0: the automatic
+// count), the summary in DIR and --quiet.
+void append_child_options(std::vector<std::string>& args, const fs::path& dir, int threads) {
+  if (threads > 0) args.insert(args.end(), {"--threads", std::to_string(threads)});
+  args.insert(args.end(), {"--summary", (dir / "summary.json.tmp").string(), "--quiet"});
+}
+
 }  // namespace
 
 std::string host_name() {
@@ -107,8 +114,7 @@ std::vector<std::string> point_run_command(const Sweep& sweep, const SweepPoint&
                 {"--set", "checkpoint.file=" + quote_toml((dir / "checkpoint.h5").string()),
                  "--set", "checkpoint.every_periods=" + k});
   }
-  if (threads > 0) args.insert(args.end(), {"--threads", std::to_string(threads)});
-  args.insert(args.end(), {"--summary", (dir / "summary.json.tmp").string(), "--quiet"});
+  append_child_options(args, dir, threads);
   return args;
 }
 
@@ -130,8 +136,7 @@ PointAttempt prepare_point(const Sweep& sweep, const SweepPoint& p, const fs::pa
     fs::remove(dir / stale, ec);
   if (a.resumed) {
     a.args = {exe, "resume", checkpoint.string()};
-    if (threads > 0) a.args.insert(a.args.end(), {"--threads", std::to_string(threads)});
-    a.args.insert(a.args.end(), {"--summary", (dir / "summary.json.tmp").string(), "--quiet"});
+    append_child_options(a.args, dir, threads);
   } else
     a.args = point_run_command(sweep, p, dir, exe, threads);
   Json record = sweep_point_record(sweep, p);
